@@ -143,6 +143,15 @@ pub fn write_mjcf(scene: &Scene, robot: &Robot, q0: &[f64]) -> String {
     for j in &fingers {
         let _ = writeln!(actuators, r#"    <position name="{j}" joint="{j}" kp="{FINGER_KP}" forcerange="-{FINGER_FORCE} {FINGER_FORCE}"/>"#);
     }
+    // The 2F-85's fingers are driven by one motor through a linkage: couple
+    // each hand's two finger joints, so that a part held between two
+    // force-limited pads cannot drift along the closing axis.
+    let mut equalities = String::new();
+    for side in ["left", "right"] {
+        if let Some([a, b]) = robot.grippers.get(side).map(|f| f.as_slice()) {
+            let _ = writeln!(equalities, r#"    <joint name="{side}_finger_coupling" joint1="{a}" joint2="{b}" polycoef="0 1 0 0 0" solref="0.005 1"/>"#);
+        }
+    }
     let mut keyframe = String::new();
     let names: Vec<&str> = m.movable.iter().map(|&j| m.joints[j].name.as_str()).collect();
     let _ = write!(keyframe, "<!-- initial robot configuration: {} -->", names.iter().zip(q0).map(|(n, v)| format!("{n}={v:.4}")).collect::<Vec<_>>().join(" "));
@@ -168,6 +177,8 @@ pub fn write_mjcf(scene: &Scene, robot: &Robot, q0: &[f64]) -> String {
     <geom name="table" type="plane" pos="{tx} {ty} {tz}" size="{hx} {hy} 0.1" rgba="0.75 0.6 0.45 1" contype="1" conaffinity="1"/>
     <geom name="table_body" type="box" pos="{tx} {ty} {tb}" size="{hx} {hy} 0.025" rgba="0.7 0.55 0.4 1" contype="0" conaffinity="0"/>
 {body}  </worldbody>
+  <equality>
+{equalities}  </equality>
   <actuator>
 {actuators}  </actuator>
   {keyframe}
