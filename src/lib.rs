@@ -14,6 +14,7 @@ pub mod grasp;
 pub mod math;
 pub mod motion;
 pub mod pipeline;
+pub mod progress;
 pub mod random;
 pub mod report;
 pub mod robot;

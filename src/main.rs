@@ -122,6 +122,9 @@ enum Command {
         /// Render PNG frames (end of each step) and execution.gif of the simulation.
         #[arg(long)]
         render: bool,
+        /// Wall-clock limit of the whole run, seconds: every stage stops when it runs out (exit 1, saying how far it got).
+        #[arg(long)]
+        time_limit: Option<f64>,
         #[command(flatten)]
         common: Common,
     },
@@ -130,6 +133,9 @@ enum Command {
         /// Render PNG frames and execution.gif of the simulation.
         #[arg(long)]
         render: bool,
+        /// Wall-clock limit of the whole run, seconds.
+        #[arg(long)]
+        time_limit: Option<f64>,
         #[command(flatten)]
         common: Common,
     },
@@ -195,7 +201,8 @@ fn configure_threads(common: &Common) -> Result<(), Error> {
     Ok(())
 }
 
-fn run_plan(scene: &std::path::Path, out: Option<PathBuf>, planner: &str, reachable: bool, render: bool, common: &Common) -> Result<ExitCode, Error> {
+fn run_plan(scene: &std::path::Path, out: Option<PathBuf>, planner: &str, reachable: bool, render: bool, time_limit: Option<f64>, common: &Common) -> Result<ExitCode, Error> {
+    let time_limit = kumitate::progress::TimeLimit::from_seconds(time_limit)?;
     configure_threads(common)?;
     let planner: kumitate::motion::Planner = planner.parse().map_err(Error::Usage)?;
     let name = kumitate::scene::load(scene)?.name;
@@ -208,6 +215,7 @@ fn run_plan(scene: &std::path::Path, out: Option<PathBuf>, planner: &str, reacha
         verbose: !common.quiet,
         reachable_graspability: reachable,
         render,
+        time_limit,
     };
     let result = kumitate::pipeline::plan(scene, &dir, &options)?;
     if !common.quiet {
@@ -307,7 +315,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Plan { scene, out, planner, graspability, render, common } => run_plan(&scene, out, &planner, graspability == GraspabilityArg::Reachable, render, &common),
+        Command::Plan { scene, out, planner, graspability, render, time_limit, common } => run_plan(&scene, out, &planner, graspability == GraspabilityArg::Reachable, render, time_limit, &common),
         Command::Simulate { plan, render, json } => {
             let report = kumitate::pipeline::simulate(&plan, render)?;
             if json {
@@ -320,9 +328,9 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             }
             Ok(if report.success { ExitCode::SUCCESS } else { ExitCode::from(1) })
         }
-        Command::Demo { render, common } => {
+        Command::Demo { render, time_limit, common } => {
             let scene = kumitate::scene::workspace::bundled_robot_toml().parent().and_then(|p| p.parent()).and_then(|p| p.parent()).map(|p| p.join("scenes/soma3.toml")).unwrap_or_else(|| PathBuf::from("scenes/soma3.toml"));
-            run_plan(&scene, None, "RRTConnect", false, render, &common)
+            run_plan(&scene, None, "RRTConnect", false, render, time_limit, &common)
         }
         Command::Bench { json, scenes } => {
             let report = kumitate::bench::run(&scenes)?;
@@ -335,11 +343,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         }
         Command::Sequence { scene: path, json, out, search, assemblability, repair_directions, whole_stability, graspability, time_limit, common } => {
             configure_threads(&common)?;
-            let deadline = match time_limit {
-                Some(t) if t.is_finite() && t > 0.0 => Some(std::time::Instant::now() + std::time::Duration::from_secs_f64(t)),
-                Some(t) => return Err(Error::Usage(format!("--time-limit must be a positive number of seconds, got {t}"))),
-                None => None,
-            };
+            let deadline = kumitate::progress::TimeLimit::from_seconds(time_limit)?.deadline();
             let scene = scene::load(&path)?;
             let contacts = scene::ContactGraph::build(&scene);
             let gripper = kumitate::grasp::Gripper::bundled();

@@ -4,6 +4,7 @@
 use crate::error::{Error, Result};
 use crate::grasp::{self, Gripper};
 use crate::motion::steps::StepOptions;
+use crate::progress::{Progress, TimeLimit};
 use crate::report::{self, plan::ElapsedReport};
 use crate::robot::Robot;
 use crate::scene::{self, ContactGraph};
@@ -29,6 +30,8 @@ pub struct PipelineOptions {
     pub reachable_graspability: bool,
     /// Render frames and an animated GIF of the simulated execution.
     pub render: bool,
+    /// Wall-clock budget of the whole run.
+    pub time_limit: TimeLimit,
 }
 
 /// The camera of rendered frames: in front of the robot, looking back at it
@@ -76,14 +79,20 @@ pub fn plan(scene_path: &Path, dir: &Path, options: &PipelineOptions) -> Result<
     let gripper = Gripper::bundled();
     let mut elapsed = ElapsedReport::default();
 
+    let limit = options.time_limit;
+    // What has been completed, for the report of a run stopped by the time limit.
+    let mut completed: Vec<String> = Vec::new();
     let t = Instant::now();
     let sets = grasp::plan_scene(&scene, &gripper, options.seed, options.use_cache);
     elapsed.grasps = t.elapsed().as_secs_f64() * 1e3;
     say(&format!("grasps     {:>8.1} ms  {}", elapsed.grasps, scene.parts.iter().zip(&sets).map(|(p, s)| format!("{} {}", p.name, s.grasps.len())).collect::<Vec<_>>().join(", ")));
+    completed.push(format!("grasps ({:.0} ms)", elapsed.grasps));
+    limit.check("the sequence search", &completed)?;
 
     let t = Instant::now();
     let reachable = options.reachable_graspability.then(|| crate::motion::reach::reachable_grasps(&scene, &robot, &sets, options.seed));
-    let result = sequence::plan_with_reachability(&scene, &contacts, &sets, options.sequence, Search::Subsets, None, reachable.as_deref())?;
+    let result = sequence::plan_with_reachability(&scene, &contacts, &sets, options.sequence, Search::Subsets, limit.deadline(), reachable.as_deref())
+        .map_err(|e| if limit.check("", &[]).is_err() { limit.exceeded("the sequence search", &completed) } else { e })?;
     elapsed.sequence = t.elapsed().as_secs_f64() * 1e3;
     let sequence_report = report::sequence::sequence_report(&scene, &result);
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
@@ -96,6 +105,7 @@ pub fn plan(scene_path: &Path, dir: &Path, options: &PipelineOptions) -> Result<
         return Err(Error::Infeasible(format!("no feasible assembly order:\n{text}")));
     }
     say(&format!("sequence   {:>8.1} ms  {} optimal order(s), best {}", elapsed.sequence, result.optimal.len(), result.optimal[0].iter().map(|&i| scene.parts[i].name.as_str()).collect::<Vec<_>>().join(" <- ")));
+    completed.push(format!("sequence ({:.0} ms, sequence.svg and grasps_*.svg written)", elapsed.sequence));
 
     // Motion and simulation; when a step fails in simulation, its grasp is
     // excluded and the motion planned again (up to SIMULATION_RETRIES times).
@@ -104,16 +114,28 @@ pub fn plan(scene_path: &Path, dir: &Path, options: &PipelineOptions) -> Result<
     let request = crate::sim::execute::RenderRequest { dir, size: FRAME_SIZE, camera, gif_interval: 0.3 };
     let mut attempt = 0;
     let (motion, trajectory, spans, simulation) = loop {
+        limit.check("motion planning", &completed)?;
         let t = Instant::now();
         let motion = crate::motion::steps::plan_steps_excluding(&scene, robot.clone(), &sets, &result, options.steps, &excluded)?;
         elapsed.motion += t.elapsed().as_secs_f64() * 1e3;
         let (trajectory, spans) = report::plan::build_trajectory(&robot, &motion);
         say(&format!("motion     {:>8.1} ms  {} steps, {:.1} s of motion, {} fallbacks", elapsed.motion, motion.steps.len(), trajectory.times.last().copied().unwrap_or(0.0), motion.fallbacks.len()));
+        completed.push(format!("motion attempt {} ({:.0} ms)", attempt + 1, elapsed.motion));
         let timings = crate::sim::execute::step_timings(&motion, &spans);
         let t = Instant::now();
         let last = attempt == SIMULATION_RETRIES;
+        let bar = Progress::new(options.verbose, "simulation", trajectory.samples.len() as u64);
+        let mut observer = |done: usize, _total: usize| {
+            if done % 64 == 0 {
+                bar.set(done as u64);
+                limit.check("the simulation", &completed)?;
+            }
+            Ok(())
+        };
         // Each attempt renders over the previous one's pictures.
-        let simulation = crate::sim::execute::execute_timed(&scene, &robot, &motion.start, &timings, &trajectory, options.render.then_some(&request))?;
+        let simulation = crate::sim::execute::execute_observed(&scene, &robot, &motion.start, &timings, &trajectory, options.render.then_some(&request), &mut observer);
+        bar.finish();
+        let simulation = simulation?;
         elapsed.simulation += t.elapsed().as_secs_f64() * 1e3;
         say(&format!(
             "simulation {:>8.1} ms  {} ({:.0}x real time): {}",

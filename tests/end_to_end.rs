@@ -116,3 +116,42 @@ density = 700.0
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("unstable") && text.contains("no feasible order"), "{text}");
 }
+
+#[test]
+fn the_time_limit_stops_a_plan_and_says_how_far_it_got() {
+    let dir = out_dir("time-limit");
+    let out = kumitate(&["plan", "scenes/soma3.toml", "-o", dir.to_str().unwrap(), "--time-limit", "0.000001"]);
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("time limit of 0.000001 s reached during") && err.contains("completed: grasps"), "{err}");
+    assert!(!dir.join("plan.json").exists(), "no plan.json from a run that did not finish");
+    for bad in ["0", "-1", "nan", "inf", "soon"] {
+        let out = kumitate(&["plan", "scenes/soma3.toml", "-o", dir.to_str().unwrap(), &format!("--time-limit={bad}")]);
+        assert_eq!(out.status.code(), Some(2), "--time-limit={bad}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+}
+
+/// plan.json with every timing field removed: keys ending in `_ms` and the
+/// simulation's real-time factor (wall-clock figures by nature).
+fn without_timings(v: &Value) -> Value {
+    match v {
+        Value::Object(map) => Value::Object(map.iter().filter(|(k, _)| !k.ends_with("_ms") && k.as_str() != "real_time_factor").map(|(k, v)| (k.clone(), without_timings(v))).collect()),
+        Value::Array(items) => Value::Array(items.iter().map(without_timings).collect()),
+        other => other.clone(),
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_plan_with_any_thread_count() {
+    let mut plans = Vec::new();
+    for (k, threads) in ["1", "2", "2"].iter().enumerate() {
+        let dir = out_dir(&format!("determinism-{k}"));
+        let out = kumitate(&["plan", "scenes/soma3.toml", "-o", dir.to_str().unwrap(), "--quiet", "--seed", "7", "--threads", threads]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let text = std::fs::read_to_string(dir.join("plan.json")).unwrap();
+        plans.push((without_timings(&serde_json::from_str(&text).unwrap()), std::fs::read(dir.join("trajectory.csv")).unwrap()));
+    }
+    assert!(plans[0].0 == plans[1].0, "plan.json differs between --threads 1 and 2");
+    assert!(plans[1].0 == plans[2].0, "plan.json differs between two runs");
+    assert!(plans[0].1 == plans[1].1 && plans[1].1 == plans[2].1, "trajectory.csv differs");
+}

@@ -89,7 +89,7 @@ pub fn plan_with_reachability(
     }
     let evaluator = Evaluator { scene, contacts, grasps, options, reachable };
     let found = match search {
-        Search::Subsets => search::subsets(&evaluator),
+        Search::Subsets => search::subsets_until(&evaluator, deadline).map_err(crate::Error::Infeasible)?,
         Search::Permutations => search::permutations(&evaluator, deadline).map_err(crate::Error::Infeasible)?,
     };
     let orders_total: u128 = (1..=n as u128).product();

@@ -128,13 +128,23 @@ struct FrontEntry {
 
 /// Exact dynamic programming over placed sets; evaluations of a layer run in parallel.
 pub fn subsets(evaluator: &Evaluator) -> SearchResult {
+    // Without a deadline the search cannot time out.
+    subsets_until(evaluator, None).unwrap_or_else(|_| SearchResult { best: 0.0, optimal: Vec::new(), evaluations: 0, memo: Memo::new() })
+}
+
+/// [`subsets`] that gives up (with the number of subset layers completed) once
+/// `deadline` has passed; checked between layers.
+pub fn subsets_until(evaluator: &Evaluator, deadline: Option<std::time::Instant>) -> Result<SearchResult, String> {
     let n = evaluator.scene.parts.len();
     let full: u64 = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
     let mut fronts: HashMap<u64, Vec<FrontEntry>> = HashMap::new();
     fronts.insert(0, vec![FrontEntry { minima: (f64::INFINITY, f64::INFINITY, f64::INFINITY) }]);
     let mut memo = Memo::new();
     let mut layer: Vec<u64> = vec![0];
-    for _ in 0..n {
+    for done in 0..n {
+        if deadline.is_some_and(|d| std::time::Instant::now() > d) {
+            return Err(format!("time limit reached in the sequence search after {done} of {n} subset layers"));
+        }
         let jobs: Vec<(u64, usize)> = layer.iter().flat_map(|&s| (0..n).filter(move |j| s & (1 << j) == 0).map(move |j| (s, j))).collect();
         let results: Vec<((u64, usize), StepEval)> = jobs.par_iter().map(|&(s, j)| ((s, j), evaluator.evaluate(s, j))).collect();
         let mut next: Vec<u64> = Vec::new();
@@ -160,13 +170,13 @@ pub fn subsets(evaluator: &Evaluator) -> SearchResult {
     }
     let evaluations = memo.len();
     let Some(final_front) = fronts.get(&full) else {
-        return SearchResult { best: 0.0, optimal: Vec::new(), evaluations, memo };
+        return Ok(SearchResult { best: 0.0, optimal: Vec::new(), evaluations, memo });
     };
     let product = |m: &(f64, f64, f64)| m.0 * m.1 * m.2;
     let best = final_front.iter().map(|e| product(&e.minima)).fold(0.0, f64::max);
     let mut optimal = Vec::new();
     collect_optimal(n, &memo, best, 0, (f64::INFINITY, f64::INFINITY, f64::INFINITY), &mut Vec::new(), &mut optimal);
-    SearchResult { best, optimal, evaluations, memo }
+    Ok(SearchResult { best, optimal, evaluations, memo })
 }
 
 /// Every order whose score ties `best`, by a depth-first walk over the memo (no

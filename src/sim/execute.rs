@@ -107,6 +107,21 @@ pub fn execute(scene: &Scene, robot: &Robot, plan: &MotionPlan, trajectory: &Tra
 
 /// [`execute`] from explicit step timings (e.g. read back from plan.json), with optional rendering.
 pub fn execute_timed(scene: &Scene, robot: &Robot, start: &[f64], timings: &[StepTiming], trajectory: &Trajectory, render: Option<&RenderRequest>) -> Result<SimulationReport> {
+    execute_observed(scene, robot, start, timings, trajectory, render, &mut |_, _| Ok(()))
+}
+
+/// [`execute_timed`] that reports progress: `observer(done, total)` is called
+/// after every trajectory sample; an error it returns (a time limit, say)
+/// stops the simulation and is returned.
+pub fn execute_observed(
+    scene: &Scene,
+    robot: &Robot,
+    start: &[f64],
+    timings: &[StepTiming],
+    trajectory: &Trajectory,
+    render: Option<&RenderRequest>,
+    observer: &mut dyn FnMut(usize, usize) -> Result<()>,
+) -> Result<SimulationReport> {
     let started = std::time::Instant::now();
     let xml = write_mjcf(scene, robot, start);
     let mut sim = Simulation::from_mjcf(&xml)?;
@@ -163,6 +178,7 @@ pub fn execute_timed(scene: &Scene, robot: &Robot, start: &[f64], timings: &[Ste
             ctrl[arm.len() + k] = finger_target(if k < 2 { g[0] } else { g[1] });
         }
         sim.step(&ctrl, STEPS_PER_SAMPLE, true)?;
+        observer(i + 1, n)?;
         if let (Some(r), Some(req)) = (renderer.as_mut(), render) {
             if i % gif_every == 0 {
                 let rgb = r.render(&sim, &req.camera)?;
