@@ -12,6 +12,8 @@ use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
 
+pub mod large;
+
 /// One measured figure.
 #[derive(Debug, Serialize)]
 pub struct Figure {
@@ -63,9 +65,17 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// The synthetic brick wall: 10 bricks of 60 x 30 x 30 mm in running bond, rows of 4-3-2-1.
 pub fn brick_wall_scene() -> String {
-    let mut s = String::from("schema = \"kumitate.scene/1\"\nname = \"wall10\"\ndescription = \"10 bricks in running bond, rows 4-3-2-1\"\nunits = \"mm\"\n");
+    brick_wall(&[4, 3, 2, 1])
+}
+
+/// A wall of 60 x 30 x 30 mm bricks in running bond with `rows[k]` bricks in
+/// row k (each row shifted by half a brick), named `wall<count>`.
+pub fn brick_wall(rows: &[usize]) -> String {
+    let count: usize = rows.iter().sum();
+    let shape = rows.iter().map(|r| r.to_string()).collect::<Vec<_>>().join("-");
+    let mut s = format!("schema = \"kumitate.scene/1\"\nname = \"wall{count}\"\ndescription = \"{count} bricks in running bond, rows {shape}\"\nunits = \"mm\"\n");
     let mut k = 0;
-    for (row, count) in [4, 3, 2, 1].iter().enumerate() {
+    for (row, count) in rows.iter().enumerate() {
         for b in 0..*count {
             let x = 30.0 * row as f64 + 60.0 * b as f64 - 120.0;
             s += &format!(
@@ -165,6 +175,9 @@ pub fn run(scenes: &Path) -> Result<BenchReport> {
         Err(e) => (format!("did not finish within {limit} s: {e}"), perm_ms),
     };
     figures.push(Figure { name: "sequence search, 10-brick wall, --search permutations".into(), value, unit: "ms".into(), reference: subsets_ms, reference_is: "the subsets search, same run".into(), ratio: 0.0, note });
+
+    figures.push(large::wall12()?);
+    figures.push(large::large_mesh()?);
 
     robot_and_motion(scenes, &mut figures)?;
 

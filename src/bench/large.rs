@@ -1,0 +1,98 @@
+//! Benchmarks of large inputs (issue 9): a 12-part assembly through the exact
+//! sequence search, and a part mesh of 200,000 triangles through loading,
+//! validation, decomposition, contacts, grasps and the sequence search.
+
+use super::{brick_wall, Figure};
+use crate::error::{Error, Result};
+use crate::geometry::{io::write_binary_stl, TriangleMesh};
+use crate::grasp::{self, Gripper};
+use crate::math::Point3;
+use crate::scene::{self, ContactGraph};
+use crate::sequence::{self, Search, SequenceOptions};
+use std::path::Path;
+use std::time::Instant;
+
+/// The 12-brick wall (rows 5-4-3) solved by `--search subsets`.
+pub fn wall12() -> Result<Figure> {
+    let wall = scene::load_str(&brick_wall(&[5, 4, 3]), Path::new("wall12.toml"))?;
+    let started = Instant::now();
+    let contacts = ContactGraph::build(&wall);
+    let sets = grasp::plan_scene(&wall, &Gripper::bundled(), 0, false);
+    let found = sequence::plan(&wall, &contacts, &sets, SequenceOptions::default(), Search::Subsets, None)?;
+    let ms = started.elapsed().as_secs_f64() * 1e3;
+    Ok(Figure {
+        name: "12-brick wall (5-4-3): contacts, grasps and --search subsets".into(),
+        value: ms,
+        unit: "ms".into(),
+        reference: 2000.0,
+        reference_is: "the 10-part budget (issue 4)".into(),
+        ratio: 0.0,
+        note: format!("{} evaluations (bound 12*2^11 = 24576), {} optimal orders of 12! = 479001600", found.evaluations, found.optimal.len()),
+    })
+}
+
+/// A closed cylinder (radius `r`, height `h`, m) of `segments` x `rings` side
+/// quads split in two, plus two fans: 2 * segments * (rings + 1) triangles.
+pub fn fine_cylinder(r: f64, h: f64, segments: usize, rings: usize) -> TriangleMesh {
+    let mut mesh = TriangleMesh::default();
+    for j in 0..=rings {
+        for i in 0..segments {
+            let a = std::f64::consts::TAU * i as f64 / segments as f64;
+            mesh.vertices.push(Point3::new(r * a.cos(), r * a.sin(), h * j as f64 / rings as f64));
+        }
+    }
+    let ring = |i: usize, j: usize| (j * segments + i % segments) as u32;
+    for j in 0..rings {
+        for i in 0..segments {
+            mesh.triangles.push([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]);
+            mesh.triangles.push([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)]);
+        }
+    }
+    let bottom = mesh.vertices.len() as u32;
+    mesh.vertices.push(Point3::new(0.0, 0.0, 0.0));
+    mesh.vertices.push(Point3::new(0.0, 0.0, h));
+    for i in 0..segments {
+        mesh.triangles.push([bottom, ring(i + 1, 0), ring(i, 0)]);
+        mesh.triangles.push([bottom + 1, ring(i, rings), ring(i + 1, rings)]);
+    }
+    mesh
+}
+
+/// Peak resident memory of this process so far, MiB (Linux; 0 elsewhere).
+pub fn peak_memory_mib() -> f64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    status.lines().find_map(|l| l.strip_prefix("VmHWM:")).and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok()).map(|kb| kb / 1024.0).unwrap_or(0.0)
+}
+
+/// A 40 x 40 mm cylinder of 200,000 triangles standing on a three-cube bar:
+/// load (validation, mass, decomposition), contacts, grasps, sequence.
+pub fn large_mesh() -> Result<Figure> {
+    let dir = std::env::temp_dir().join(format!("kumitate-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+    let mesh = fine_cylinder(0.020, 0.040, 500, 199);
+    let triangles = mesh.triangles.len();
+    let stl = dir.join("cylinder.stl");
+    let mut bytes = Vec::new();
+    write_binary_stl(&mesh.scaled(1e3), &mut bytes).map_err(|e| Error::io(&stl, e))?;
+    std::fs::write(&stl, bytes).map_err(|e| Error::io(&stl, e))?;
+    let text = "schema = \"kumitate.scene/1\"\nname = \"large_mesh\"\nunits = \"mm\"\n\
+        [[part]]\nname = \"bar\"\npolycube = { cube = 30.0, cells = [[0, 0, 0], [1, 0, 0], [2, 0, 0]] }\npose = { xyz = [-45.0, -15.0, 0.0] }\ndensity = 700.0\n\
+        [[part]]\nname = \"cylinder\"\nmesh = \"cylinder.stl\"\npose = { xyz = [0.0, 0.0, 30.0] }\ndensity = 700.0\n";
+    let started = Instant::now();
+    let scene = scene::load_str(text, &dir.join("large_mesh.toml"))?;
+    let loaded_ms = started.elapsed().as_secs_f64() * 1e3;
+    let contacts = ContactGraph::build(&scene);
+    let sets = grasp::plan_scene(&scene, &Gripper::bundled(), 0, false);
+    let found = sequence::plan(&scene, &contacts, &sets, SequenceOptions::default(), Search::Subsets, None)?;
+    let ms = started.elapsed().as_secs_f64() * 1e3;
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(Figure {
+        name: format!("{triangles}-triangle part: load, contacts, grasps, sequence"),
+        value: ms,
+        unit: "ms".into(),
+        reference: 0.0,
+        reference_is: "(no budget; memory is the limit)".into(),
+        ratio: 0.0,
+        note: format!("load {loaded_ms:.0} ms, {} convex pieces, {} grasps, {} optimal order(s); peak memory of the bench so far {:.0} MiB (limit 2048)", scene.parts[1].solid.pieces.len(), sets[1].grasps.len(), found.optimal.len(), peak_memory_mib()),
+    })
+}
