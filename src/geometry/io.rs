@@ -47,6 +47,9 @@ pub fn parse_stl(bytes: &[u8]) -> Result<TriangleMesh, MeshReadError> {
 }
 
 fn parse_binary_stl(bytes: &[u8], count: usize) -> Result<TriangleMesh, MeshReadError> {
+    if count == 0 {
+        return Err(MeshReadError("binary STL has no triangles (its header announces 0)".into()));
+    }
     let mut mesh = TriangleMesh::default();
     for t in 0..count {
         let record = &bytes[84 + 50 * t..84 + 50 * (t + 1)];

@@ -36,8 +36,12 @@ impl TriangleMesh {
         (0..self.triangles.len()).map(|t| self.area(t)).sum()
     }
 
-    /// The axis-aligned bounding box of the vertices.
+    /// The axis-aligned bounding box of the vertices (an invalid box, minimum
+    /// +inf and maximum -inf, when there are none).
     pub fn aabb(&self) -> Aabb {
+        if self.vertices.is_empty() {
+            return Aabb::new_invalid();
+        }
         Aabb::from_points(self.vertices.iter().copied())
     }
 
@@ -90,10 +94,7 @@ impl TriangleMesh {
                 *directed.entry((t[k], t[(k + 1) % 3])).or_insert(0) += 1;
             }
         }
-        let describe = |a: u32, b: u32| {
-            let (p, q) = (self.vertices[a as usize], self.vertices[b as usize]);
-            format!("({:.6}, {:.6}, {:.6})-({:.6}, {:.6}, {:.6})", p.x, p.y, p.z, q.x, q.y, q.z)
-        };
+        let describe = |a: u32, b: u32| format!("{}-{}", Self::describe_point(&self.vertices[a as usize]), Self::describe_point(&self.vertices[b as usize]));
         let mut edges: Vec<_> = directed.iter().collect();
         edges.sort();
         for (&(a, b), &count) in edges {
@@ -112,6 +113,18 @@ impl TriangleMesh {
             }
         }
         Ok(())
+    }
+
+    /// The first triangle of zero area (corners collinear, up to 1e-12 of the
+    /// mesh's size squared): it has no normal, and no solid needs it.
+    pub fn find_degenerate_triangle(&self) -> Option<usize> {
+        let scale = self.aabb().extents().max();
+        (0..self.triangles.len()).find(|&t| !(self.area_normal(t).norm() > 1e-12 * scale * scale))
+    }
+
+    /// A point as "(x, y, z)" with micrometre digits, for messages.
+    pub fn describe_point(p: &Point3) -> String {
+        format!("({:.6}, {:.6}, {:.6})", p.x, p.y, p.z)
     }
 
     /// Converts to parry's triangle mesh with pseudo-normals, so that point

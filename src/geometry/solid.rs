@@ -71,6 +71,7 @@ impl Solid {
         // STL repeats vertices per triangle: weld them so that edges can be matched.
         surface.weld(extent * 1e-9);
         surface.check_closed_manifold()?;
+        check_bounds_a_solid(&surface)?;
         let unit_mass = mass_properties(&surface, 1.0);
         if !(unit_mass.volume > extent.powi(3) * 1e-9) {
             return Err(if unit_mass.volume < 0.0 {
@@ -107,6 +108,24 @@ impl Solid {
     pub fn world_aabb(&self, pose: &Pose) -> Aabb {
         self.aabb.transform_by(pose)
     }
+}
+
+/// Rejects what a closed manifold mesh may still have that no solid has: a
+/// zero-area triangle (no normal) or a part of the surface passing through another.
+fn check_bounds_a_solid(surface: &TriangleMesh) -> Result<(), String> {
+    if let Some(t) = surface.find_degenerate_triangle() {
+        let corners = surface.corners(t).map(|p| TriangleMesh::describe_point(&p)).join(", ");
+        return Err(format!("a triangle has zero area (its corners {corners} are collinear): remove it or re-export the mesh"));
+    }
+    if let Some(c) = super::self_intersection::self_intersection(surface) {
+        let [p, q] = c.edge.map(|v| TriangleMesh::describe_point(&surface.vertices[v as usize]));
+        let triangle = surface.corners(c.triangle).map(|p| TriangleMesh::describe_point(&p)).join(", ");
+        return Err(format!(
+            "the mesh intersects itself: edge {p}-{q} passes through the triangle {triangle} at {} (overlapping pieces bound no single solid: merge them)",
+            TriangleMesh::describe_point(&c.point)
+        ));
+    }
+    Ok(())
 }
 
 fn contains(mesh: &TriMesh, p: &Point3) -> bool {
