@@ -17,6 +17,10 @@ pub const MIN_RESTING_TIPPING_ANGLE: f64 = 10.0 * std::f64::consts::PI / 180.0;
 /// Grid step of candidate positions on the table, m.
 const GRID_STEP: f64 = 0.01;
 
+/// Most candidate positions the layout considers (a 10 m x 10 m square of
+/// the grid): beyond that the table is not a workcell's.
+const MAX_CANDIDATES: f64 = 1e6;
+
 /// A way a part can rest on a plane.
 #[derive(Debug, Clone, Copy)]
 pub struct RestingOrientation {
@@ -91,7 +95,8 @@ pub fn assign_start_poses(scene: &mut Scene) -> Result<Vec<String>, String> {
     let base = scene.robot.base.translation.vector;
     let reach = (centre.x - base.x).hypot(centre.y - base.y);
     let band = (reach - 0.10)..=(reach + 0.02);
-    let candidates: Vec<[f64; 2]> = table_grid(scene, &centre).into_iter().filter(|c| band.contains(&(c[0] - base.x).hypot(c[1] - base.y))).collect();
+    let near = [base.x - band.end(), base.y - band.end(), base.x + band.end(), base.y + band.end()];
+    let candidates: Vec<[f64; 2]> = table_grid(scene, &centre, near)?.into_iter().filter(|c| band.contains(&(c[0] - base.x).hypot(c[1] - base.y))).collect();
     for part in scene.parts.iter_mut().filter(|p| p.start_is_auto) {
         let com = part.solid.unit_mass.center_of_mass;
         let orientations = resting_orientations(&part.solid.surface.vertices, &com, &part.goal.rotation);
@@ -120,17 +125,35 @@ pub fn assign_start_poses(scene: &mut Scene) -> Result<Vec<String>, String> {
     Ok(warnings)
 }
 
-/// Candidate centres on the table, nearest to `centre` first (ties by y, then x).
-fn table_grid(scene: &Scene, centre: &Point3) -> Vec<[f64; 2]> {
+/// Candidate centres on the table grid within the box `near` ([x0, y0, x1,
+/// y1], world), nearest to `centre` first (ties by y, then x). An error when
+/// there would be more than [`MAX_CANDIDATES`].
+fn table_grid(scene: &Scene, centre: &Point3, near: [f64; 4]) -> Result<Vec<[f64; 2]>, String> {
     let t = &scene.table;
-    let nx = (t.size[0] / GRID_STEP).floor() as i64;
-    let ny = (t.size[1] / GRID_STEP).floor() as i64;
-    let mut cells: Vec<[f64; 2]> = (0..=nx)
-        .flat_map(|i| (0..=ny).map(move |j| [t.center[0] - 0.5 * t.size[0] + i as f64 * GRID_STEP, t.center[1] - 0.5 * t.size[1] + j as f64 * GRID_STEP]))
-        .collect();
+    let x0 = t.center[0] - 0.5 * t.size[0];
+    let y0 = t.center[1] - 0.5 * t.size[1];
+    let (Some(xs), Some(ys)) = (grid_span(x0, t.size[0], near[0], near[2]), grid_span(y0, t.size[1], near[1], near[3])) else {
+        return Ok(Vec::new());
+    };
+    let count = (xs.1 - xs.0 + 1.0) * (ys.1 - ys.0 + 1.0);
+    if count > MAX_CANDIDATES {
+        return Err(format!("the table is too large to lay the parts out automatically ({count:.0} places to try): give every part a start pose"));
+    }
+    let (xs, ys) = ((xs.0 as i64, xs.1 as i64), (ys.0 as i64, ys.1 as i64));
+    let mut cells: Vec<[f64; 2]> = (xs.0..=xs.1).flat_map(|i| (ys.0..=ys.1).map(move |j| [x0 + i as f64 * GRID_STEP, y0 + j as f64 * GRID_STEP])).collect();
     let d = |c: &[f64; 2]| (c[0] - centre.x).hypot(c[1] - centre.y);
     cells.sort_by(|a, b| d(a).total_cmp(&d(b)).then(a[1].total_cmp(&b[1])).then(a[0].total_cmp(&b[0])));
-    cells
+    Ok(cells)
+}
+
+/// The grid indices (as floats, first and last) of a table side starting at
+/// `origin`, `length` long, that lie between `lo` and `hi` (one step of slack
+/// each side); `None` when none do.
+fn grid_span(origin: f64, length: f64, lo: f64, hi: f64) -> Option<(f64, f64)> {
+    let last_on_table = (length / GRID_STEP).floor();
+    let first = (((lo - origin) / GRID_STEP).floor() - 1.0).max(0.0);
+    let last = (((hi - origin) / GRID_STEP).ceil() + 1.0).min(last_on_table);
+    (first <= last).then_some((first, last))
 }
 
 fn separated(a: &[f64; 4], b: &[f64; 4], clearance: f64) -> bool {

@@ -13,6 +13,18 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+/// Most cubes the bounding grid of a polycube's cells may hold: cells far
+/// apart would otherwise allocate a grid of billions of cubes.
+const MAX_POLYCUBE_GRID: u128 = 1_000_000;
+
+/// Smallest and largest part (the longest side of its bounding box, m). A part
+/// outside these is a unit mistake, not a part: an error. (Within them, parts
+/// smaller than 2 mm or larger than 5 m only give a warning.)
+const PART_SIZE_LIMITS: (f64, f64) = (1e-6, 1e3);
+
+/// Most grasp samples per cm^2 of surface a scene may ask for.
+const MAX_GRASP_SAMPLE_DENSITY: f64 = 100.0;
+
 /// Default part colours (ColorBrewer Dark2), cycled in file order.
 const PALETTE: [&str; 8] = ["#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#a6761d", "#666666"];
 
@@ -190,9 +202,19 @@ impl Loader<'_> {
                 Some(v) => self.length("planner.contact_tolerance", self.positive("planner.contact_tolerance", v)?)?,
                 None => d.contact_tolerance,
             },
-            grasp_sample_density: p.grasp_sample_density.map(|v| self.positive("planner.grasp_sample_density", v)).transpose()?.unwrap_or(d.grasp_sample_density),
+            grasp_sample_density: p.grasp_sample_density.map(|v| self.sample_density(v)).transpose()?.unwrap_or(d.grasp_sample_density),
             support_angle: support_angle.map(f64::to_radians).unwrap_or(d.support_angle),
         })
+    }
+
+    /// `planner.grasp_sample_density`: positive and at most [`MAX_GRASP_SAMPLE_DENSITY`].
+    fn sample_density(&self, value: f64) -> Result<f64> {
+        let field = "planner.grasp_sample_density";
+        let value = self.positive(field, value)?;
+        if value > MAX_GRASP_SAMPLE_DENSITY {
+            return Err(self.err(field, format!("must be at most {MAX_GRASP_SAMPLE_DENSITY} samples per cm^2, got {value}")));
+        }
+        Ok(value)
     }
 
     fn robot(&self, file: &SceneFile) -> Result<RobotRef> {
@@ -242,6 +264,13 @@ impl Loader<'_> {
                 if p.cells.is_empty() {
                     return Err(self.err(field("polycube.cells"), "has no cells"));
                 }
+                let grid = polycube_grid(&p.cells);
+                if grid.iter().product::<u128>() > MAX_POLYCUBE_GRID {
+                    let reason = format!("the cells span a grid of {} x {} x {} cubes; at most {MAX_POLYCUBE_GRID} are supported", grid[0], grid[1], grid[2]);
+                    return Err(self.err(field("polycube.cells"), reason));
+                }
+                let size = cube * grid.iter().copied().max().unwrap_or(1) as f64;
+                self.part_size(size).map_err(|r| self.err(field("polycube.cube"), r))?;
                 (PartSource::Polycube { cube, cells: p.cells.clone() }, format!("polycube {cube} {:?}", p.cells))
             }
             (None, Some(m)) => (PartSource::Mesh { path: m.clone() }, format!("mesh {m} {:?}", self.units)),
@@ -267,6 +296,10 @@ impl Loader<'_> {
                 (m / volume, m)
             }
         };
+        if !(density.is_normal() && mass.is_normal()) {
+            let key = if s.mass.is_some() { "mass" } else { "density" };
+            return Err(self.err(field(key), format!("gives a density of {density} kg/m^3 and a mass of {mass} kg for {volume} m^3: out of range")));
+        }
         let local = s.pose.as_ref().map(|p| self.pose(&field("pose"), p)).transpose()?.unwrap_or_else(Pose::identity);
         let start = s.start.as_ref().map(|p| self.pose(&field("start"), p)).transpose()?;
         let color = match &s.color {
@@ -298,8 +331,10 @@ impl Loader<'_> {
             }
             PartSource::Mesh { path } => {
                 let resolved = self.base.join(path);
-                let mesh = read_mesh(&resolved).map_err(|e| Error::input(&resolved, format!("part[{i}].mesh"), e.0))?;
-                Solid::from_mesh(mesh.scaled(self.units.to_metres())).map_err(|r| Error::input(&resolved, format!("part[{i}].mesh"), r))
+                let bad = |reason: String| Error::input(&resolved, format!("part[{i}].mesh"), reason);
+                let mesh = read_mesh(&resolved).map_err(|e| bad(e.0))?.scaled(self.units.to_metres());
+                self.part_size(mesh.aabb().extents().max()).map_err(bad)?;
+                Solid::from_mesh(mesh).map_err(bad)
             }
         }
     }
@@ -332,11 +367,25 @@ impl Loader<'_> {
         Ok(())
     }
 
-    fn check_units(&self, scene: &Scene, warnings: &mut Vec<String>) {
-        let units = match scene.units {
+    /// The units as written in the file.
+    fn units_name(&self) -> &'static str {
+        match self.units {
             Units::M => "m",
             Units::Mm => "mm",
-        };
+        }
+    }
+
+    /// Checks a part's size (m) against [`PART_SIZE_LIMITS`]; the reason otherwise.
+    fn part_size(&self, size: f64) -> Result<(), String> {
+        let (smallest, largest) = PART_SIZE_LIMITS;
+        if size >= smallest && size <= largest {
+            return Ok(());
+        }
+        Err(format!("the part is {size} m large, parts must be between {smallest} m and {largest} m: are the units (\"{}\") right?", self.units_name()))
+    }
+
+    fn check_units(&self, scene: &Scene, warnings: &mut Vec<String>) {
+        let units = self.units_name();
         for p in &scene.parts {
             let size = p.solid.aabb.extents().max();
             if size > 5.0 {
@@ -346,6 +395,16 @@ impl Loader<'_> {
             }
         }
     }
+}
+
+/// The number of cubes along each axis of the bounding grid of `cells`
+/// (computed in 128 bits: any i64 cells fit).
+fn polycube_grid(cells: &[[i64; 3]]) -> [u128; 3] {
+    [0, 1, 2].map(|a| {
+        let lo = cells.iter().map(|c| c[a]).min().unwrap_or(0) as i128;
+        let hi = cells.iter().map(|c| c[a]).max().unwrap_or(0) as i128;
+        (hi - lo + 1) as u128
+    })
 }
 
 fn valid_name(name: &str) -> bool {
