@@ -225,5 +225,26 @@ pub fn read_trajectory_csv(path: &std::path::Path) -> crate::Result<(Vec<String>
     if t.times.len() < 2 {
         return Err(crate::Error::input(path, "rows", "the trajectory has fewer than two samples"));
     }
+    check_sample_times(path, &t.times)?;
     Ok((joints, t))
+}
+
+/// The simulation replays samples at a fixed rate: `t` must start at 0 and
+/// increase by the same step on every row (within 1e-6 of the step).
+fn check_sample_times(path: &std::path::Path, times: &[f64]) -> crate::Result<()> {
+    let line = |k: usize| format!("line {}", k + 2);
+    if times[0].abs() > 1e-9 {
+        return Err(crate::Error::input(path, line(0), format!("t must start at 0, got {}", times[0])));
+    }
+    let step = times[1] - times[0];
+    for k in 1..times.len() {
+        let dt = times[k] - times[k - 1];
+        if !(dt > 0.0) {
+            return Err(crate::Error::input(path, line(k), format!("t = {} must increase (the row before has t = {})", times[k], times[k - 1])));
+        }
+        if (dt - step).abs() > 1e-6 * step {
+            return Err(crate::Error::input(path, line(k), format!("rows must be evenly spaced in t: {dt} s after the row before, {step} s between the first two")));
+        }
+    }
+    Ok(())
 }
