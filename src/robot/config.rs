@@ -81,6 +81,18 @@ pub struct Robot {
     pub workspace: Workspace,
 }
 
+/// Every joint of an arm group needs a positive velocity limit: timing a
+/// move divides by it (a URDF may omit the limit of a continuous joint).
+fn check_velocity_limits(model: &KinematicModel, arm: &Arm) -> Result<(), String> {
+    for &j in &arm.joints {
+        let joint = &model.joints[j];
+        if !(joint.velocity > 0.0) {
+            return Err(format!("joint \"{}\" needs a positive velocity limit (<limit velocity=\"...\"> in the URDF), got {}", joint.name, joint.velocity));
+        }
+    }
+    Ok(())
+}
+
 impl Robot {
     /// The bundled dual-arm robot (robots/nextage/robot.toml in the source tree).
     pub fn bundled_path() -> PathBuf {
@@ -97,7 +109,9 @@ impl Robot {
         let mut arms = Vec::new();
         for (name, joints) in &f.groups {
             let tcp = f.tcp.get(name).ok_or_else(|| err(&format!("tcp.{name}"), "every group needs a TCP".into()))?;
-            arms.push(Arm::new(&model, name, joints, &tcp.link).map_err(|r| err(&format!("groups.{name}"), r))?);
+            let arm = Arm::new(&model, name, joints, &tcp.link).map_err(|r| err(&format!("groups.{name}"), r))?;
+            check_velocity_limits(&model, &arm).map_err(|r| err(&format!("groups.{name}"), r))?;
+            arms.push(arm);
         }
         for (name, g) in &f.grippers {
             for j in &g.joints {

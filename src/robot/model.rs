@@ -118,8 +118,11 @@ impl KinematicModel {
         let push_link = |l: &urdf_rs::Link, parent_joint: Option<usize>, links: &mut Vec<Link>| -> Result<usize> {
             let mut shapes = Vec::new();
             for (k, c) in l.collision.iter().enumerate() {
-                let pose = pose_from_xyz_rpy(c.origin.xyz.0, c.origin.rpy.0);
                 let field = format!("link {}: collision[{k}]", l.name);
+                if !all_finite(&[c.origin.xyz.0, c.origin.rpy.0]) {
+                    return Err(err(field, "the origin must be finite numbers".into()));
+                }
+                let pose = pose_from_xyz_rpy(c.origin.xyz.0, c.origin.rpy.0);
                 let (adjust, shape) = geometry_shape(&c.geometry, base).map_err(|r| err(field, r))?;
                 shapes.push((pose * adjust, shape));
             }
@@ -148,8 +151,14 @@ impl KinematicModel {
                     ref other => return Err(err(format!("joint {}", j.name), format!("joint type {other:?} is not supported (fixed, revolute, continuous, prismatic are)"))),
                 };
                 let axis = Vec3::from(j.axis.xyz.0);
-                if kind != JointKind::Fixed && !(axis.norm() > 1e-9) {
-                    return Err(err(format!("joint {}", j.name), "the axis is zero".into()));
+                if !all_finite(&[j.origin.xyz.0, j.origin.rpy.0]) {
+                    return Err(err(format!("joint {}", j.name), format!("the origin must be finite numbers, got xyz {:?} rpy {:?}", j.origin.xyz.0, j.origin.rpy.0)));
+                }
+                if kind != JointKind::Fixed && !(axis.norm() > 1e-9 && axis.norm().is_finite()) {
+                    return Err(err(format!("joint {}", j.name), format!("the axis must be finite and non-zero, got {:?}", j.axis.xyz.0)));
+                }
+                if !(j.limit.velocity >= 0.0) {
+                    return Err(err(format!("joint {}", j.name), format!("the velocity limit must be a non-negative number, got {}", j.limit.velocity)));
                 }
                 let (lower, upper) = match kind {
                     JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
@@ -229,6 +238,11 @@ impl KinematicModel {
     }
 }
 
+/// Whether every number of the triples is finite.
+fn all_finite(triples: &[[f64; 3]]) -> bool {
+    triples.iter().flatten().all(|v| v.is_finite())
+}
+
 /// A parry shape for URDF geometry, and its pose in the geometry's frame.
 fn geometry_shape(g: &urdf_rs::Geometry, base: &Path) -> Result<(Pose, SharedShape), String> {
     let positive = |v: f64, what: &str| if v > 0.0 && v.is_finite() { Ok(v) } else { Err(format!("{what} must be positive, got {v}")) };
@@ -249,6 +263,9 @@ fn geometry_shape(g: &urdf_rs::Geometry, base: &Path) -> Result<(Pose, SharedSha
             let path = base.join(filename.trim_start_matches("file://"));
             let mesh = crate::geometry::io::read_mesh(&path).map_err(|e| format!("mesh {}: {e}", path.display()))?;
             let s = scale.map(|s| s.0).unwrap_or([1.0; 3]);
+            if !s.iter().all(|v| v.is_finite() && *v != 0.0) {
+                return Err(format!("mesh \"{filename}\": the scale must be finite and non-zero, got {s:?}"));
+            }
             let points: Vec<_> = mesh.vertices.iter().map(|p| crate::math::Point3::new(p.x * s[0], p.y * s[1], p.z * s[2])).collect();
             (here, SharedShape::convex_hull(&points).ok_or_else(|| format!("mesh {}: no convex hull (degenerate)", path.display()))?)
         }
