@@ -3,24 +3,34 @@
 use crate::common::*;
 use std::process::{Command, Output};
 
-fn kumitate(args: &[&str]) -> Output {
+/// Runs the `kumitate` binary with `args` in the crate's root folder.
+pub fn kumitate(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_kumitate")).args(args).current_dir(manifest_dir()).output().expect("run kumitate")
 }
 
-fn text(bytes: &[u8]) -> String {
+/// Bytes as (lossy) UTF-8 text.
+pub fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
+/// Asserts exit status 2, a message on stderr naming `file_name` and
+/// containing each of `also`, and no panic or backtrace.
 #[track_caller]
-fn assert_bad_input(output: &Output, file_name: &str, also: &[&str]) {
+pub fn assert_bad_input(output: &Output, file_name: &str, also: &[&str]) {
     let stderr = text(&output.stderr);
     assert_eq!(output.status.code(), Some(2), "bad input exits with 2; stderr: {stderr}");
     assert!(stderr.contains(file_name), "stderr should name {file_name}: {stderr}");
     for needle in also {
         assert!(stderr.contains(needle), "stderr should contain {needle:?}: {stderr}");
     }
+    assert_no_panic(&stderr);
+}
+
+/// Asserts that `stderr` shows no panic and no backtrace.
+#[track_caller]
+pub fn assert_no_panic(stderr: &str) {
     assert!(!stderr.contains("panicked"), "no panic: {stderr}");
-    assert!(!stderr.contains("RUST_BACKTRACE"), "no panic: {stderr}");
+    assert!(!stderr.to_ascii_lowercase().contains("backtrace"), "no backtrace: {stderr}");
 }
 
 #[test]

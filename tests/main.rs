@@ -20,3 +20,4 @@ mod steps;
 mod simulation;
 mod end_to_end;
 mod seed_scenes;
+mod bad_inputs;

@@ -6,17 +6,19 @@ use kumitate::scene::{load, load_str, Scene, Units};
 use kumitate::Error;
 use std::path::{Path, PathBuf};
 
-const HEADER: &str = "schema = \"kumitate.scene/1\"\nname = \"test\"\nunits = \"mm\"\n";
+/// The first lines of every test scene: schema, name, millimetres.
+pub const HEADER: &str = "schema = \"kumitate.scene/1\"\nname = \"test\"\nunits = \"mm\"\n";
 
 /// One 30 mm cube standing on the table at the assembly origin.
-const CUBE: &str = "
+pub const CUBE: &str = "
 [[part]]
 name = \"a\"
 polycube = { cube = 30.0, cells = [[0, 0, 0]] }
 density = 700.0
 ";
 
-fn scene_text(parts: &str) -> String {
+/// A scene file: the header and `parts`.
+pub fn scene_text(parts: &str) -> String {
     format!("{HEADER}{parts}")
 }
 
@@ -91,7 +93,8 @@ fn missing_mesh_file() {
     expect_input_error(load_text(&dir, "scene.toml", &text), &["absent.stl", "part[0].mesh", "cannot read"]);
 }
 
-fn mesh_part(file: &str) -> String {
+/// [`CUBE`] made of the mesh file `file` instead of a polycube.
+pub fn mesh_part(file: &str) -> String {
     CUBE.replace("polycube = { cube = 30.0, cells = [[0, 0, 0]] }", &format!("mesh = \"{file}\""))
 }
 
