@@ -21,3 +21,4 @@ mod simulation;
 mod end_to_end;
 mod seed_scenes;
 mod bad_inputs;
+mod fuzz;
