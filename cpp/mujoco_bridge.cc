@@ -7,6 +7,7 @@
 #include <cmath>
 #include <vector>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -196,6 +197,28 @@ rust::String Simulation::body_pose(rust::Str body, rust::Vec<double>& out) const
   if (id < 0) return "no body " + name;
   for (int i = 0; i < 3; ++i) out.push_back(d->xpos[3 * id + i]);
   for (int i = 0; i < 4; ++i) out.push_back(d->xquat[4 * id + i]);
+  return "";
+}
+
+rust::String Simulation::body_contacts(rust::Str body, rust::Vec<rust::String>& out) const {
+  const mjModel* m = static_cast<mjModel*>(model_);
+  mjData* d = static_cast<mjData*>(data_);
+  const std::string name(body.data(), body.size());
+  const int id = mj_name2id(m, mjOBJ_BODY, name.c_str());
+  if (id < 0) return "no body " + name;
+  std::map<std::string, double> force;
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& contact = d->contact[c];
+    const int b1 = m->geom_bodyid[contact.geom1];
+    const int b2 = m->geom_bodyid[contact.geom2];
+    if (b1 != id && b2 != id) continue;
+    const int other = b1 == id ? b2 : b1;
+    const char* other_name = mj_id2name(m, mjOBJ_BODY, other);
+    mjtNum wrench[6];
+    mj_contactForce(m, d, c, wrench);
+    force[other_name ? other_name : "world"] += wrench[0];
+  }
+  for (const auto& [other, f] : force) out.push_back(other + "=" + std::to_string(f));
   return "";
 }
 

@@ -39,6 +39,9 @@ class Simulation {
   rust::String joint_positions(rust::Slice<const rust::String> joints, rust::Vec<double>& out) const;
   // World pose x y z qw qx qy qz of a body.
   rust::String body_pose(rust::Str body, rust::Vec<double>& out) const;
+  // Names of the bodies in contact with `body` now (each once, sorted), with
+  // the total normal force on it from each, N: "name=force".
+  rust::String body_contacts(rust::Str body, rust::Vec<rust::String>& out) const;
   // Sets qpos of named joints and recomputes kinematics (no time passes).
   rust::String set_joint_positions(rust::Slice<const rust::String> joints, rust::Slice<const double> values);
   // Marks the joints whose dofs get gravity compensation.

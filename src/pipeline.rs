@@ -168,7 +168,8 @@ pub fn plan(scene_path: &Path, dir: &Path, options: &PipelineOptions) -> Result<
         use std::fmt::Write;
         let _ = writeln!(summary, "simulation ({}, {} grasps): {}", simulation.engine, simulation.grasp_model, if simulation.success { "every step verified" } else { "VERIFICATION FAILED" });
         for v in &simulation.steps {
-            let _ = writeln!(summary, "  {:<12} {:>6.2} mm {:>5.2} deg  slip {:>5.2} mm  {}", v.part, v.position_error_mm, v.orientation_error_deg, v.slip_mm, if v.success { "ok" } else { "FAILED" });
+            let touched = if v.transfer_contacts.is_empty() { String::new() } else { format!("  (touched {} in transfer)", v.transfer_contacts.join(", ")) };
+            let _ = writeln!(summary, "  {:<12} {:>6.2} mm {:>5.2} deg  slip {:>5.2} mm  {}{touched}", v.part, v.position_error_mm, v.orientation_error_deg, v.slip_mm, if v.success { "ok" } else { "FAILED" });
         }
         if options.render {
             let _ = writeln!(summary, "rendered: {}/frames/*.png, {}/execution.gif", dir.display(), dir.display());

@@ -73,6 +73,8 @@ fn the_soma3_plan_executes_and_every_step_verifies() {
     for s in &report.steps {
         assert!(s.held && s.stable_after_release && s.disturbed.is_empty(), "{s:?}");
         assert!(s.position_error_mm <= 2.0 && s.orientation_error_deg <= 2.0, "{s:?}");
+        // The planned transfers are collision-free: in the air the part touches only the fingers.
+        assert!(s.transfer_contacts.is_empty(), "{s:?}");
     }
     assert!(report.success);
 }

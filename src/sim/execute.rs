@@ -38,6 +38,10 @@ pub struct StepVerdict {
     pub stable_after_release: bool,
     /// Earlier parts moved more than 2 mm from their goals during this step.
     pub disturbed: Vec<String>,
+    /// Bodies other than the holding fingers that the part touched during
+    /// its transfer (MuJoCo body names; "world" is the table): empty for a
+    /// collision-free transfer. Reported, not part of `success`.
+    pub transfer_contacts: Vec<String>,
     pub success: bool,
 }
 
@@ -158,6 +162,13 @@ pub fn execute_observed(
     let mut verdicts: Vec<StepVerdict> = Vec::new();
     let mut grip_start: Option<Pose> = None;
     let mut slips = vec![0.0; timings.len()];
+    let mut transfer_contacts: Vec<std::collections::BTreeSet<String>> = vec![Default::default(); timings.len()];
+    // The finger bodies of each hand, which hold the part during a transfer.
+    let finger_bodies: std::collections::HashMap<&String, Vec<String>> = robot
+        .grippers
+        .iter()
+        .map(|(side, joints)| (side, robot.model.joints.iter().filter(|j| joints.contains(&j.name)).map(|j| robot.model.links[j.child].name.clone()).collect()))
+        .collect();
     let mut at_release: Vec<Option<Pose>> = vec![None; timings.len()];
     let mut ctrl = vec![0.0; arm.len() + fingers.len()];
     // Trajectory column of each actuated arm joint.
@@ -195,6 +206,14 @@ pub fn execute_observed(
         for (s, m) in marks.iter().enumerate() {
             let step = &timings[s];
             let part = &scene.parts[step.part];
+            if i > m.transfer.0 && i < m.transfer.1 {
+                let fingers = finger_bodies.get(&step.arm);
+                for (body, _) in sim.body_contacts(&part_body(&part.name))? {
+                    if !fingers.is_some_and(|f| f.contains(&body)) {
+                        transfer_contacts[s].insert(body);
+                    }
+                }
+            }
             if i == m.transfer.0 || i == m.transfer.1 {
                 let relative = sim.body_pose(&tcp_body(&step.arm))?.inverse() * sim.body_pose(&part_body(&part.name))?;
                 if i == m.transfer.0 {
@@ -228,6 +247,7 @@ pub fn execute_observed(
                     stable_after_release: stable,
                     success: held && stable && disturbed.is_empty() && dp <= POSITION_TOLERANCE && dr <= ORIENTATION_TOLERANCE,
                     disturbed,
+                    transfer_contacts: transfer_contacts[s].iter().cloned().collect(),
                 });
             }
         }

@@ -17,6 +17,7 @@ mod bridge {
         fn step(self: Pin<&mut Simulation>, ctrl: &[f64], steps: usize, gravity_compensation: bool) -> String;
         fn joint_positions(self: &Simulation, joints: &[String], out: &mut Vec<f64>) -> String;
         fn body_pose(self: &Simulation, body: &str, out: &mut Vec<f64>) -> String;
+        fn body_contacts(self: &Simulation, body: &str, out: &mut Vec<String>) -> String;
         fn set_joint_positions(self: Pin<&mut Simulation>, joints: &[String], values: &[f64]) -> String;
         fn compensate(self: Pin<&mut Simulation>, joints: &[String]) -> String;
         fn time(self: &Simulation) -> f64;

@@ -102,6 +102,14 @@ impl Simulation {
         Ok(crate::math::PoseJson { xyz: [out[0], out[1], out[2]], quat: [out[3], out[4], out[5], out[6]] }.to_pose())
     }
 
+    /// The bodies touching `body` now, each with the total normal force it
+    /// exerts, N (sorted by name).
+    pub fn body_contacts(&self, body: &str) -> crate::Result<Vec<(String, f64)>> {
+        let mut out = Vec::new();
+        native(self.inner.body_contacts(body, &mut out))?;
+        Ok(out.iter().filter_map(|entry| entry.rsplit_once('=').map(|(name, f)| (name.to_string(), f.parse().unwrap_or(0.0)))).collect())
+    }
+
     /// Simulated time, s.
     pub fn time(&self) -> f64 {
         self.inner.time()
