@@ -22,3 +22,4 @@ mod end_to_end;
 mod seed_scenes;
 mod bad_inputs;
 mod fuzz;
+mod large_inputs;
