@@ -155,3 +155,20 @@ fn the_same_seed_gives_the_same_plan_with_any_thread_count() {
     assert!(plans[1].0 == plans[2].0, "plan.json differs between two runs");
     assert!(plans[0].1 == plans[1].1 && plans[1].1 == plans[2].1, "trajectory.csv differs");
 }
+
+#[test]
+fn an_assembly_out_of_reach_exits_1_with_unreachable_steps_and_poses() {
+    let dir = out_dir("unreachable");
+    std::fs::create_dir_all(&dir).unwrap();
+    let soma3 = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/soma3.toml")).unwrap();
+    // The same blocks on a long table, assembled 1.5 m in front of the robot (its arms reach about 1.2 m).
+    let far = soma3.replacen("units = \"mm\"", "units = \"mm\"\n[assembly]\npose = { xyz = [1500.0, 0.0, 800.0] }\n[table]\nheight = 800.0\ncenter = [1000.0, 0.0]\nsize = [2000.0, 1200.0]", 1);
+    let scene = dir.join("far.toml");
+    std::fs::write(&scene, far).unwrap();
+    let out = kumitate(&["plan", scene.to_str().unwrap(), "-o", dir.join("out").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no order could be executed by the robot") && err.contains("step 0 (T)"), "{err}");
+    assert!(err.contains("IK at (1.5") && err.contains("out of reach"), "the unreachable pose is named: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
