@@ -203,37 +203,8 @@ fn summary_text(p: &report::plan::PlanReport, dir: &Path) -> String {
 /// and writes the verdict back into plan.json's `simulation` section.
 pub fn simulate(plan_path: &Path, render: bool) -> Result<crate::sim::execute::SimulationReport> {
     use serde_json::Value;
-    let text = std::fs::read_to_string(plan_path).map_err(|e| Error::io(plan_path, e))?;
-    let mut doc: Value = serde_json::from_str(&text).map_err(|e| Error::input(plan_path, format!("line {}", e.line()), format!("not JSON: {e}")))?;
-    let bad = |field: &str, reason: &str| Error::input(plan_path, field, reason);
-    if doc.get("schema").and_then(Value::as_str) != Some("kumitate.plan/1") {
-        return Err(bad("schema", "expected \"kumitate.plan/1\""));
-    }
-    let text_field = |field: &str| doc.get(field).and_then(Value::as_str).map(str::to_string).ok_or_else(|| bad(field, "missing or not a string"));
-    let scene = scene::load(Path::new(&text_field("scene_file")?))?;
-    let robot = Robot::load(Path::new(&text_field("robot_file")?))?;
+    let report::replay::PlanReplay { mut doc, scene, robot, trajectory, timings } = report::replay::read_plan(plan_path)?;
     let dir = plan_path.parent().unwrap_or(Path::new("."));
-    let (columns, trajectory) = report::plan::read_trajectory_csv(&dir.join("trajectory.csv"))?;
-    let expected: Vec<String> = report::plan::trajectory_joints(&robot).iter().map(|&i| robot.model.joints[robot.model.movable[i]].name.clone()).collect();
-    if columns != expected {
-        return Err(Error::input(dir.join("trajectory.csv"), "header", format!("the joints do not match robot {}: expected {}", robot.name, expected.join(","))));
-    }
-    let steps = doc.get("steps").and_then(Value::as_array).ok_or_else(|| bad("steps", "missing or not a list"))?;
-    let mut timings = Vec::new();
-    for (k, s) in steps.iter().enumerate() {
-        let field = |name: &str| format!("steps[{k}].{name}");
-        let part_name = s.get("part").and_then(Value::as_str).ok_or_else(|| bad(&field("part"), "missing"))?;
-        let part = scene.part_index(part_name).ok_or_else(|| bad(&field("part"), &format!("the scene has no part \"{part_name}\"")))?;
-        let arm = s.get("arm").and_then(Value::as_str).filter(|a| robot.arm(a).is_some()).ok_or_else(|| bad(&field("arm"), "missing or not an arm of the robot"))?;
-        let segments = s.get("segments").and_then(Value::as_array).ok_or_else(|| bad(&field("segments"), "missing"))?;
-        let span = |kind: &str, last: bool| -> Result<(f64, f64)> {
-            let mut found = segments.iter().filter(|g| g.get("kind").and_then(Value::as_str) == Some(kind));
-            let g = if last { found.last() } else { found.next() }.ok_or_else(|| bad(&field("segments"), &format!("no {kind} segment")))?;
-            let t = |name: &str| g.get(name).and_then(Value::as_f64).filter(|v| v.is_finite() && *v >= 0.0).ok_or_else(|| bad(&field("segments"), &format!("{kind}.{name} is missing or not a time")));
-            Ok((t("start_s")?, t("end_s")?))
-        };
-        timings.push(crate::sim::execute::StepTiming { part, arm: arm.to_string(), transfer: span("transfer", false)?, released: span("retreat", false)?.1, settled: span("transit", true)?.1 });
-    }
     let request = crate::sim::execute::RenderRequest { dir, size: FRAME_SIZE, camera: default_camera(&scene), gif_interval: 0.3 };
     let report = crate::sim::execute::execute_timed(&scene, &robot, &robot.home, &timings, &trajectory, render.then_some(&request))?;
     if let Some(obj) = doc.as_object_mut() {

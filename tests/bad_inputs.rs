@@ -639,6 +639,9 @@ fn simulate_names_the_missing_or_mistyped_field() {
         ("steps.0.segments.2.end_s", Some(json!(-1.0)), "retreat.end_s"),
         ("steps.0.segments.3.end_s", Some(json!(null)), "transit.end_s"),
         ("steps.0.segments.1.start_s", None, "transfer.start_s"),
+        ("steps", Some(json!([])), "the plan has no steps"),
+        ("steps.0.segments.1.end_s", Some(json!(0.005)), "transfer ends (0.005 s) before it starts"),
+        ("steps.0.segments.3.end_s", Some(json!(9.0)), "end within the trajectory"),
     ];
     let base = PlanFixture::new("plan_fields");
     base.write();
@@ -691,6 +694,8 @@ fn simulate_rejects_a_broken_trajectory_csv() {
         (format!("{header}\n{}\n", row(1)), vec!["fewer than two samples".into()]),
         (String::new(), vec!["header".into()]),
         (fixture.csv.replacen("left_gripper", "left_hand", 1), vec!["header".into()]),
+        (with_row(2, &(short.clone() + ",0.2")), vec!["line 3".into(), "gripper opening 0.2 m is outside".into()]),
+        (with_row(2, &(short.clone() + ",-0.001")), vec!["line 3".into(), "outside".into()]),
         (fixture.csv.replacen("LARM_JOINT0", "LARM_JOINT9", 1), vec!["header".into(), "do not match".into()]),
     ];
     fixture.write();

@@ -4,6 +4,7 @@ pub mod check;
 pub mod grasps;
 pub mod image;
 pub mod plan;
+pub mod replay;
 pub mod robot;
 pub mod sequence;
 pub mod svg;

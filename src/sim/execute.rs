@@ -141,6 +141,9 @@ pub fn execute_observed(
     if n == 0 {
         return Err(crate::Error::Usage("the trajectory is empty".into()));
     }
+    if timings.is_empty() {
+        return Err(crate::Error::Usage("the plan has no steps to verify".into()));
+    }
     let finger_target = |opening: f64| {
         let q = (0.085 - opening) / 2.0;
         if opening < 0.0849 { q + SQUEEZE } else { q }
