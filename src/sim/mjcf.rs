@@ -66,7 +66,7 @@ pub fn write_mjcf(scene: &Scene, robot: &Robot, q0: &[f64]) -> String {
         // patch (MuJoCo takes the larger coefficient of the two geoms in contact).
         let is_finger = m.joints.iter().any(|j| j.child == link && robot.grippers.values().flatten().any(|f| f == &j.name));
         let class = if is_finger {
-            r#"contype="2" conaffinity="0" friction="1 0.02 0.0001" rgba="0.3 0.3 0.3 1""#
+            r#"contype="2" conaffinity="0" priority="1" friction="1 0.02 0.0001" solref="0.005 1" rgba="0.3 0.3 0.3 1""#
         } else {
             r#"contype="2" conaffinity="0" rgba="0.8 0.8 0.85 1""#
         };
@@ -120,12 +120,23 @@ pub fn write_mjcf(scene: &Scene, robot: &Robot, q0: &[f64]) -> String {
         let _ = writeln!(body, "      <freejoint/>");
         for (k, piece) in p.solid.pieces.iter().enumerate() {
             let name = format!("{}_{k}", part_body(&p.name));
-            let v: Vec<String> = piece.hull.vertices.iter().map(|q| format!("{} {} {}", q.x, q.y, q.z)).collect();
-            let _ = writeln!(assets, r#"    <mesh name="{name}" vertex="{}"/>"#, v.join(" "));
+            // Boxes stay boxes: MuJoCo's box-box collision gives exact face
+            // patches where a convex-mesh pair gives a few GJK points.
+            let shape = match piece.shape.as_cuboid() {
+                Some(b) => {
+                    let h = b.half_extents;
+                    format!(r#"type="box" size="{} {} {}" {}"#, h.x, h.y, h.z, pose_attrs(&piece.local))
+                }
+                None => {
+                    let v: Vec<String> = piece.hull.vertices.iter().map(|q| format!("{} {} {}", q.x, q.y, q.z)).collect();
+                    let _ = writeln!(assets, r#"    <mesh name="{name}" vertex="{}"/>"#, v.join(" "));
+                    format!(r#"type="mesh" mesh="{name}""#)
+                }
+            };
             let rgb = u32::from_str_radix(p.color.trim_start_matches('#'), 16).unwrap_or(0x888888);
             let _ = writeln!(
                 body,
-                r#"      <geom type="mesh" mesh="{name}" density="{}" contype="1" conaffinity="3" rgba="{:.3} {:.3} {:.3} 1"/>"#,
+                r#"      <geom name="{name}" {shape} density="{}" contype="1" conaffinity="3" rgba="{:.3} {:.3} {:.3} 1"/>"#,
                 p.density,
                 ((rgb >> 16) & 255) as f64 / 255.0,
                 ((rgb >> 8) & 255) as f64 / 255.0,
