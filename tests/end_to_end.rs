@@ -172,3 +172,18 @@ fn an_assembly_out_of_reach_exits_1_with_unreachable_steps_and_poses() {
     assert!(err.contains("IK at (1.5") && err.contains("out of reach"), "the unreachable pose is named: {err}");
     assert!(!err.contains("panicked"), "{err}");
 }
+
+#[test]
+fn every_seed_scene_plans_end_to_end_and_verifies_in_simulation() {
+    for scene in ["soma4", "soma5", "switch"] {
+        let dir = out_dir(&format!("seed-{scene}"));
+        let out = kumitate(&["plan", &format!("scenes/{scene}.toml"), "-o", dir.to_str().unwrap(), "--quiet"]);
+        assert!(out.status.success(), "{scene}: exit {:?}\n{}", out.status.code(), String::from_utf8_lossy(&out.stderr));
+        let plan: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
+        assert_eq!(plan["simulation"]["success"], Value::Bool(true), "{scene}");
+        for step in array(&plan["simulation"], "steps") {
+            assert!(step["position_error_mm"].as_f64().unwrap() <= 2.0, "{scene}: {step}");
+            assert!(array(step, "transfer_contacts").is_empty(), "{scene}: a part touched something in the air: {step}");
+        }
+    }
+}
