@@ -155,6 +155,12 @@ pub fn plan(scene_path: &Path, dir: &Path, options: &PipelineOptions) -> Result<
             _ => break (motion, trajectory, spans, simulation),
         }
     };
+    // plan.json goes last: a run interrupted from here on leaves no plan.json
+    // rather than an earlier one beside this run's trajectory.csv.
+    let plan_path = dir.join("plan.json");
+    if plan_path.exists() {
+        std::fs::remove_file(&plan_path).map_err(|e| Error::io(&plan_path, e))?;
+    }
     write(dir, "trajectory.csv", report::plan::trajectory_csv(&robot, &trajectory).as_bytes())?;
     write(dir, "scene.xml", crate::sim::mjcf::write_mjcf(&scene, &robot, &motion.start).as_bytes())?;
     let mut plan_doc = report::plan::plan_report(&scene, &robot, sequence_report, &motion, &trajectory, &spans, elapsed);

@@ -187,3 +187,36 @@ fn every_seed_scene_plans_end_to_end_and_verifies_in_simulation() {
         }
     }
 }
+
+#[test]
+fn files_are_written_whole_or_not_at_all() {
+    let dir = out_dir("atomic");
+    let file = dir.join("doc.json");
+    kumitate::report::write_atomically(&file, b"first").unwrap();
+    kumitate::report::write_atomically(&file, b"second, longer").unwrap();
+    assert_eq!(std::fs::read(&file).unwrap(), b"second, longer");
+    // The target is a folder: the rename fails, and no temporary file stays behind.
+    std::fs::create_dir_all(dir.join("taken.json")).unwrap();
+    assert!(kumitate::report::write_atomically(&dir.join("taken.json"), b"x").is_err());
+    let names: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(names.iter().all(|n| !n.ends_with(".tmp")), "temporary files left: {names:?}");
+}
+
+#[test]
+fn an_interrupted_plan_leaves_a_complete_plan_json_or_none() {
+    let dir = out_dir("interrupted");
+    let args = ["plan", "scenes/soma3.toml", "-o", dir.to_str().unwrap(), "--quiet", "--seed", "3"];
+    assert!(kumitate(&args).status.success());
+    for delay_ms in [300, 1500, 3000] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_kumitate")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).spawn().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = child.kill();
+        let _ = child.wait();
+        let Ok(text) = std::fs::read_to_string(dir.join("plan.json")) else { continue };
+        let doc: Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("killed after {delay_ms} ms: plan.json is not whole: {e}"));
+        assert_eq!(doc["schema"], "kumitate.plan/1");
+        // What is there belongs together: the plan replays to its verdict.
+        let replay = kumitate(&["simulate", dir.join("plan.json").to_str().unwrap(), "--json"]);
+        assert!(replay.status.success(), "killed after {delay_ms} ms: {}", String::from_utf8_lossy(&replay.stderr));
+    }
+}
