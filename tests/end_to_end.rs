@@ -131,14 +131,33 @@ fn the_time_limit_stops_a_plan_and_says_how_far_it_got() {
     }
 }
 
-/// plan.json with every timing field removed: keys ending in `_ms` and the
-/// simulation's real-time factor (wall-clock figures by nature).
+/// plan.json with every timing field (the keys ending in `_ms`) removed.
 fn without_timings(v: &Value) -> Value {
     match v {
-        Value::Object(map) => Value::Object(map.iter().filter(|(k, _)| !k.ends_with("_ms") && k.as_str() != "real_time_factor").map(|(k, v)| (k.clone(), without_timings(v))).collect()),
+        Value::Object(map) => Value::Object(map.iter().filter(|(k, _)| !k.ends_with("_ms")).map(|(k, v)| (k.clone(), without_timings(v))).collect()),
         Value::Array(items) => Value::Array(items.iter().map(without_timings).collect()),
         other => other.clone(),
     }
+}
+
+/// Pretty-printed plan.json without the lines of `_ms` fields (a scalar on
+/// its line, or an object up to its closing brace), for a byte comparison.
+fn without_timing_lines(text: &str) -> String {
+    let mut kept = Vec::new();
+    let mut skipping_object = false;
+    for line in text.lines() {
+        let t = line.trim_start();
+        if skipping_object {
+            skipping_object = !t.starts_with('}');
+            continue;
+        }
+        if t.split(':').next().unwrap_or("").ends_with("_ms\"") {
+            skipping_object = t.ends_with('{');
+            continue;
+        }
+        kept.push(line);
+    }
+    kept.join("\n")
 }
 
 #[test]
@@ -149,10 +168,11 @@ fn the_same_seed_gives_the_same_plan_with_any_thread_count() {
         let out = kumitate(&["plan", "scenes/soma3.toml", "-o", dir.to_str().unwrap(), "--quiet", "--seed", "7", "--threads", threads]);
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
         let text = std::fs::read_to_string(dir.join("plan.json")).unwrap();
-        plans.push((without_timings(&serde_json::from_str(&text).unwrap()), std::fs::read(dir.join("trajectory.csv")).unwrap()));
+        plans.push((without_timing_lines(&text), std::fs::read(dir.join("trajectory.csv")).unwrap(), without_timings(&serde_json::from_str(&text).unwrap())));
     }
-    assert!(plans[0].0 == plans[1].0, "plan.json differs between --threads 1 and 2");
-    assert!(plans[1].0 == plans[2].0, "plan.json differs between two runs");
+    assert!(plans[0].2 == plans[1].2, "plan.json differs between --threads 1 and 2");
+    assert!(plans[1].2 == plans[2].2, "plan.json differs between two runs");
+    assert!(plans[0].0 == plans[1].0 && plans[1].0 == plans[2].0, "plan.json's bytes differ outside _ms fields");
     assert!(plans[0].1 == plans[1].1 && plans[1].1 == plans[2].1, "trajectory.csv differs");
 }
 

@@ -54,6 +54,9 @@ pub struct SimulationReport {
     pub success: bool,
     pub simulated_s: f64,
     pub wall_ms: f64,
+    /// simulated_s / wall time. Not written to plan.json: outside `_ms`
+    /// fields the document is byte-identical for the same inputs and seed.
+    #[serde(skip)]
     pub real_time_factor: f64,
 }
 
