@@ -128,7 +128,7 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
-    /// The end-to-end job on the bundled default scene (scenes/soma3.toml).
+    /// The end-to-end job on the bundled default scene (scenes/switch.toml: mesh parts, pegs in slots, ties).
     Demo {
         /// Render PNG frames and execution.gif of the simulation.
         #[arg(long)]
@@ -329,7 +329,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             Ok(if report.success { ExitCode::SUCCESS } else { ExitCode::from(1) })
         }
         Command::Demo { render, time_limit, common } => {
-            let scene = kumitate::scene::workspace::bundled_robot_toml().parent().and_then(|p| p.parent()).and_then(|p| p.parent()).map(|p| p.join("scenes/soma3.toml")).unwrap_or_else(|| PathBuf::from("scenes/soma3.toml"));
+            let scene = kumitate::scene::workspace::bundled_robot_toml().parent().and_then(|p| p.parent()).and_then(|p| p.parent()).map(|p| p.join("scenes/switch.toml")).unwrap_or_else(|| PathBuf::from("scenes/switch.toml"));
             run_plan(&scene, None, "RRTConnect", false, render, time_limit, &common)
         }
         Command::Bench { json, scenes } => {

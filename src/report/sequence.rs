@@ -126,7 +126,9 @@ pub fn sequence_svg(report: &SequenceReport) -> String {
     use super::svg::escape;
     let n = report.parts.len();
     let col = 62.0;
-    let order_w = 30.0 + 48.0 * n as f64;
+    // Wide enough for the longest order label (about 7 px per character at 12 px).
+    let longest = report.orders.iter().map(|o| o.order.join(" ← ").chars().count()).max().unwrap_or(0);
+    let order_w = (30.0 + 48.0 * n as f64).max(24.0 + 7.0 * longest as f64);
     let row_h = 22.0;
     let x_s = order_w;
     let x_g = x_s + col * n as f64 + 16.0;
