@@ -20,6 +20,11 @@ namespace {
 // entry point below catches, so an error becomes a returned message.
 void throw_mujoco_error(const char* message) { throw std::runtime_error(message); }
 
+// MuJoCo's default warning handler appends to MUJOCO_LOG.TXT in the current
+// folder; the warnings that matter are counted in mjData.warning and read by
+// Simulation::instabilities.
+void ignore_mujoco_warning(const char*) {}
+
 struct ModelDeleter {
   void operator()(mjModel* m) const { mj_deleteModel(m); }
 };
@@ -84,6 +89,7 @@ rust::String mujoco_body_poses(rust::Str model_text, rust::Str file_name, rust::
                                rust::Vec<double>& out) {
   if (joints.size() != qpos.size()) return "joint names and values differ in length";
   mju_user_error = throw_mujoco_error;
+  mju_user_warning = ignore_mujoco_warning;
   try {
     // mjVFS is about 2 MB: on the heap.
     std::unique_ptr<mjVFS, VfsDeleter> vfs(new mjVFS);
@@ -146,6 +152,7 @@ rust::String Simulation::step(rust::Slice<const double> ctrl, size_t steps, bool
   mjData* d = static_cast<mjData*>(data_);
   if (ctrl.size() != static_cast<size_t>(m->nu)) return "wrong number of controls";
   mju_user_error = throw_mujoco_error;
+  mju_user_warning = ignore_mujoco_warning;
   try {
     for (int i = 0; i < m->nu; ++i) d->ctrl[i] = ctrl[i];
     for (size_t k = 0; k < steps; ++k) {
@@ -161,6 +168,11 @@ rust::String Simulation::step(rust::Slice<const double> ctrl, size_t steps, bool
     return std::string("MuJoCo error: ") + e.what();
   }
   return "";
+}
+
+int Simulation::instabilities() const {
+  const mjData* d = static_cast<mjData*>(data_);
+  return d->warning[mjWARN_BADQACC].number + d->warning[mjWARN_BADQVEL].number + d->warning[mjWARN_BADQPOS].number;
 }
 
 rust::String Simulation::joint_positions(rust::Slice<const rust::String> joints, rust::Vec<double>& out) const {
@@ -224,6 +236,7 @@ rust::String Simulation::body_contacts(rust::Str body, rust::Vec<rust::String>& 
 
 std::unique_ptr<Simulation> simulation_new(rust::Str mjcf, rust::String& error) {
   mju_user_error = throw_mujoco_error;
+  mju_user_warning = ignore_mujoco_warning;
   try {
     std::unique_ptr<mjVFS, VfsDeleter> vfs(new mjVFS);
     mj_defaultVFS(vfs.get());
@@ -288,6 +301,7 @@ rust::String Renderer::init(const Simulation& sim, int width, int height) {
   context_ = context;
   if (eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context) != EGL_TRUE) return "eglMakeCurrent failed";
   mju_user_error = throw_mujoco_error;
+  mju_user_warning = ignore_mujoco_warning;
   try {
     const mjModel* m = static_cast<const mjModel*>(sim.model());
     if (width > m->vis.global.offwidth || height > m->vis.global.offheight) return "frame larger than the model's offscreen buffer";

@@ -47,6 +47,9 @@ class Simulation {
   // Marks the joints whose dofs get gravity compensation.
   rust::String compensate(rust::Slice<const rust::String> joints);
   double time() const;
+  // How often MuJoCo found a bad (non-finite or huge) position, velocity or
+  // acceleration and reset the state: a simulation after that means nothing.
+  int instabilities() const;
   size_t actuator_count() const;
   void* model() const { return model_; }
   void* data() const { return data_; }

@@ -173,6 +173,9 @@ pub fn plan(scene_path: &Path, dir: &Path, options: &PipelineOptions) -> Result<
     {
         use std::fmt::Write;
         let _ = writeln!(summary, "simulation ({}, {} grasps): {}", simulation.engine, simulation.grasp_model, if simulation.success { "every step verified" } else { "VERIFICATION FAILED" });
+        if let Some(t) = simulation.unstable_at_s {
+            let _ = writeln!(summary, "  the simulation became unstable at {t:.2} s (MuJoCo reset its state) and stopped there");
+        }
         for v in &simulation.steps {
             let touched = if v.transfer_contacts.is_empty() { String::new() } else { format!("  (touched {} in transfer)", v.transfer_contacts.join(", ")) };
             let _ = writeln!(summary, "  {:<12} {:>6.2} mm {:>5.2} deg  slip {:>5.2} mm  {}{touched}", v.part, v.position_error_mm, v.orientation_error_deg, v.slip_mm, if v.success { "ok" } else { "FAILED" });

@@ -43,6 +43,21 @@ fn a_position_controlled_joint_reaches_its_target() {
 }
 
 #[test]
+fn an_unstable_simulation_is_detected_and_writes_no_log_file() {
+    // A servo a trillion times too stiff for a 2 ms step blows up.
+    let xml = format!(
+        r#"{HEADER}<worldbody><body name="link"><joint name="hinge" type="hinge" axis="0 0 1"/>
+        <geom type="box" size="0.1 0.01 0.01" pos="0.1 0 0" density="1000"/></body></worldbody>
+        <actuator><position joint="hinge" kp="1e15"/></actuator></mujoco>"#
+    );
+    let mut sim = Simulation::from_mjcf(&xml).expect("model");
+    assert_eq!(sim.instabilities(), 0);
+    let _ = sim.step(&[0.7], 200, false);
+    assert!(sim.instabilities() > 0, "MuJoCo reset an unstable state and we noticed");
+    assert!(!Path::new(env!("CARGO_MANIFEST_DIR")).join("MUJOCO_LOG.TXT").exists(), "MuJoCo's warning log is not written into the user's folder");
+}
+
+#[test]
 fn bad_models_are_errors_not_exits() {
     assert!(Simulation::from_mjcf("<mujoco><worldbody><geom type=\"nonsense\"/></worldbody></mujoco>").is_err());
     assert!(Simulation::from_mjcf("not xml at all").is_err());

@@ -54,6 +54,9 @@ pub struct SimulationReport {
     pub success: bool,
     pub simulated_s: f64,
     pub wall_ms: f64,
+    /// Simulated time at which MuJoCo found the state unstable and reset it,
+    /// s; the run stops there and fails.
+    pub unstable_at_s: Option<f64>,
     /// simulated_s / wall time. Not written to plan.json: outside `_ms`
     /// fields the document is byte-identical for the same inputs and seed.
     #[serde(skip)]
@@ -166,6 +169,7 @@ pub fn execute_observed(
     let mut gif = render.map(|r| crate::report::image::Gif::new(r.size.0, r.size.1, 10));
     let gif_every = render.map(|r| ((r.gif_interval / dt).round() as usize).max(1)).unwrap_or(usize::MAX);
     let mut verdicts: Vec<StepVerdict> = Vec::new();
+    let mut unstable_at_s = None;
     let mut grip_start: Option<Pose> = None;
     let mut slips = vec![0.0; timings.len()];
     let mut transfer_contacts: Vec<std::collections::BTreeSet<String>> = vec![Default::default(); timings.len()];
@@ -196,6 +200,10 @@ pub fn execute_observed(
         }
         sim.step(&ctrl, STEPS_PER_SAMPLE, true)?;
         observer(i + 1, n)?;
+        if sim.instabilities() > 0 {
+            unstable_at_s = Some(sim.time());
+            break;
+        }
         if let (Some(r), Some(req)) = (renderer.as_mut(), render) {
             if i % gif_every == 0 {
                 let rgb = r.render(&sim, &req.camera)?;
@@ -267,10 +275,11 @@ pub fn execute_observed(
     Ok(SimulationReport {
         engine: format!("mujoco {}", super::mujoco_version()),
         grasp_model: "friction",
-        success: verdicts.len() == timings.len() && verdicts.iter().all(|v| v.success),
+        success: unstable_at_s.is_none() && verdicts.len() == timings.len() && verdicts.iter().all(|v| v.success),
         steps: verdicts,
         simulated_s: simulated,
         wall_ms: wall * 1e3,
+        unstable_at_s,
         real_time_factor: if wall > 0.0 { simulated / wall } else { 0.0 },
     })
 }

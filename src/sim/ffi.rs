@@ -21,6 +21,7 @@ mod bridge {
         fn set_joint_positions(self: Pin<&mut Simulation>, joints: &[String], values: &[f64]) -> String;
         fn compensate(self: Pin<&mut Simulation>, joints: &[String]) -> String;
         fn time(self: &Simulation) -> f64;
+        fn instabilities(self: &Simulation) -> i32;
         fn actuator_count(self: &Simulation) -> usize;
         /// An offscreen renderer (EGL + MuJoCo's visualiser); freed on drop.
         type Renderer;

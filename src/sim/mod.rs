@@ -110,6 +110,12 @@ impl Simulation {
         Ok(out.iter().filter_map(|entry| entry.rsplit_once('=').map(|(name, f)| (name.to_string(), f.parse().unwrap_or(0.0)))).collect())
     }
 
+    /// How often MuJoCo reset an unstable state (bad position, velocity or
+    /// acceleration) so far; anything after the first is meaningless.
+    pub fn instabilities(&self) -> i32 {
+        self.inner.instabilities()
+    }
+
     /// Simulated time, s.
     pub fn time(&self) -> f64 {
         self.inner.time()
