@@ -172,7 +172,8 @@ rust::String Simulation::step(rust::Slice<const double> ctrl, size_t steps, bool
 
 int Simulation::instabilities() const {
   const mjData* d = static_cast<mjData*>(data_);
-  return d->warning[mjWARN_BADQACC].number + d->warning[mjWARN_BADQVEL].number + d->warning[mjWARN_BADQPOS].number;
+  return d->warning[mjWARN_BADQACC].number + d->warning[mjWARN_BADQVEL].number + d->warning[mjWARN_BADQPOS].number +
+         d->warning[mjWARN_CONTACTFULL].number + d->warning[mjWARN_CNSTRFULL].number;
 }
 
 rust::String Simulation::joint_positions(rust::Slice<const rust::String> joints, rust::Vec<double>& out) const {

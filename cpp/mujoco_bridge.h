@@ -48,7 +48,8 @@ class Simulation {
   rust::String compensate(rust::Slice<const rust::String> joints);
   double time() const;
   // How often MuJoCo found a bad (non-finite or huge) position, velocity or
-  // acceleration and reset the state: a simulation after that means nothing.
+  // acceleration and reset the state, or ran out of room for contacts or
+  // constraints and dropped some: a simulation after that means nothing.
   int instabilities() const;
   size_t actuator_count() const;
   void* model() const { return model_; }

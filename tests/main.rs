@@ -23,3 +23,4 @@ mod seed_scenes;
 mod bad_inputs;
 mod fuzz;
 mod large_inputs;
+mod trajectory;

@@ -1,8 +1,9 @@
-//! Time parameterisation: every joint-space segment is timed rest-to-rest
-//! between consecutive waypoints with a trapezoidal (or triangular) velocity
-//! profile along the straight joint-space line, so that no joint exceeds its
-//! velocity or acceleration limit at any instant. Gripper events (open,
-//! close) take a fixed time.
+//! Time parameterisation: OMPL paths are timed rest-to-rest between
+//! consecutive waypoints with a trapezoidal (or triangular) velocity profile
+//! along the straight joint-space line, so that no joint exceeds its
+//! velocity or acceleration limit at any instant; dense Cartesian lines are
+//! one continuous move ([`TrajectoryBuilder::follow_line`]). Gripper events
+//! (open, close) take a fixed time.
 
 /// A timed trajectory: samples at a fixed rate of every movable joint plus the
 /// two gripper openings.
@@ -124,6 +125,68 @@ impl TrajectoryBuilder {
                 self.push(q, g);
             }
             self.current = w.clone();
+        }
+    }
+
+    /// Moves through `waypoints` in one continuous motion, rest-to-rest only at
+    /// the ends: for the dense, nearly straight joint paths of Cartesian lines.
+    /// `min_times[i]` is the least time for the step to `waypoints[i]` (a
+    /// Cartesian speed cap, s). The path is timed by a trapezoidal profile of
+    /// its "full-pace" parameter, so that no joint exceeds its velocity limit
+    /// and, between waypoints, its acceleration limit; the small direction
+    /// changes at waypoints are not smoothed.
+    pub fn follow_line(&mut self, waypoints: &[Vec<f64>], min_times: &[f64]) {
+        let mut points = vec![self.current.clone()];
+        points.extend(waypoints.iter().cloned());
+        // Time of each step at full pace, and the largest pace change per second.
+        let mut pace_times = Vec::with_capacity(waypoints.len());
+        let mut pace_accel = f64::INFINITY;
+        for i in 1..points.len() {
+            let mut tau = min_times.get(i - 1).copied().unwrap_or(0.0).max(0.0);
+            for k in 0..points[i].len() {
+                tau = tau.max((points[i][k] - points[i - 1][k]).abs() / self.velocity[k]);
+            }
+            for k in 0..points[i].len() {
+                let d = (points[i][k] - points[i - 1][k]).abs();
+                if d > 0.0 {
+                    pace_accel = pace_accel.min(self.acceleration[k] * tau / d);
+                }
+            }
+            pace_times.push(tau);
+        }
+        let length: f64 = pace_times.iter().sum();
+        if length <= 0.0 || !pace_accel.is_finite() {
+            // Nothing moves (or only by the speed cap): fall back to per-step timing.
+            self.follow(waypoints);
+            return;
+        }
+        let total = rest_to_rest_time(length, 1.0, pace_accel);
+        let ta = if length <= 1.0 / pace_accel { 0.5 * total } else { 1.0 / pace_accel };
+        let dt = 1.0 / self.rate;
+        let steps = (total / dt).ceil() as usize;
+        let duration = steps as f64 * dt;
+        let mut segment = 0;
+        let mut segment_start = 0.0;
+        for s in 1..=steps {
+            let t = s as f64 * dt;
+            let along = length * profile(t * total / duration, total, ta);
+            while segment + 1 < pace_times.len() && along > segment_start + pace_times[segment] {
+                segment_start += pace_times[segment];
+                segment += 1;
+            }
+            let f = if pace_times[segment] > 0.0 { ((along - segment_start) / pace_times[segment]).clamp(0.0, 1.0) } else { 1.0 };
+            let (a, b) = (&points[segment], &points[segment + 1]);
+            let q: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + f * (y - x)).collect();
+            self.t += dt;
+            let g = self.grippers;
+            self.push(q, g);
+        }
+        if let Some(last) = waypoints.last() {
+            // The final sample is the last waypoint exactly.
+            if let Some(q) = self.out.samples.last_mut() {
+                q.clone_from(last);
+            }
+            self.current = last.clone();
         }
     }
 

@@ -12,6 +12,18 @@ pub const SAMPLE_RATE: f64 = 100.0;
 /// Seconds for a gripper to open or close.
 pub const GRIPPER_TIME: f64 = 0.5;
 
+/// TCP speed cap of Cartesian lines, m/s: gentle where the part meets the
+/// assembly or the hand meets the part (approach, insert), faster when
+/// moving away (lift, retreat). Transit and transfer (OMPL paths with sharp
+/// corners) stop at every vertex instead.
+fn line_speed(kind: SegmentKind) -> Option<f64> {
+    match kind {
+        SegmentKind::Approach | SegmentKind::Insert => Some(0.05),
+        SegmentKind::Lift | SegmentKind::Retreat => Some(0.10),
+        _ => None,
+    }
+}
+
 /// `kumitate.plan/1`.
 #[derive(Debug, Serialize)]
 pub struct PlanReport {
@@ -110,7 +122,22 @@ pub fn build_trajectory(robot: &Robot, plan: &MotionPlan) -> (Trajectory, Vec<Ve
                 Some(opening) => b.gripper(which, opening, GRIPPER_TIME),
                 None => {
                     let w: Vec<Vec<f64>> = seg.waypoints.iter().map(|q| pick(q)).collect();
-                    b.follow(&w);
+                    match line_speed(seg.kind) {
+                        Some(speed) => {
+                            let arm = robot.arm(&step.arm);
+                            let tcp = |q: &[f64]| arm.map(|a| a.tcp_pose(&robot.model, q, &a.group_values(&robot.model, q)).translation.vector);
+                            // The first waypoint is where the previous segment ended.
+                            let mut previous = seg.waypoints.first().and_then(|q| tcp(q));
+                            let min_times: Vec<f64> = seg.waypoints.iter().map(|q| {
+                                let here = tcp(q);
+                                let step_time = match (previous, here) { (Some(a), Some(b)) => (b - a).norm() / speed, _ => 0.0 };
+                                previous = here;
+                                step_time
+                            }).collect();
+                            b.follow_line(&w, &min_times);
+                        }
+                        None => b.follow(&w),
+                    }
                 }
             }
             spans.push((t0, b.time()));

@@ -173,7 +173,9 @@ pub fn write_mjcf(scene: &Scene, robot: &Robot, q0: &[f64]) -> String {
   <option timestep="0.0025" cone="elliptic" impratio="100" solver="Newton" iterations="15" gravity="0 0 -9.81">
     <flag multiccd="enable"/>
   </option>
-  <size njmax="8000" nconmax="2000"/>
+  <!-- Room for 500 contacts and 1500 constraint rows: a run that needs more stops and fails
+       (MuJoCo 2.2 allocates and clears njmax^2 doubles, so room costs time). -->
+  <size njmax="1500" nconmax="500"/>
   <visual><global offwidth="960" offheight="720"/></visual>
   <default>
     <geom condim="4" friction="1 0.005 0.0001" solref="0.00625 1" solimp="0.95 0.99 0.001" margin="0" gap="0"/>

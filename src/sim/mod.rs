@@ -111,7 +111,8 @@ impl Simulation {
     }
 
     /// How often MuJoCo reset an unstable state (bad position, velocity or
-    /// acceleration) so far; anything after the first is meaningless.
+    /// acceleration) or dropped contacts or constraints for lack of room
+    /// (`<size njmax nconmax>`) so far; anything after the first is meaningless.
     pub fn instabilities(&self) -> i32 {
         self.inner.instabilities()
     }
