@@ -435,3 +435,19 @@ fn collision_query_agrees_with_brute_force() {
     // The sample exercises every outcome.
     assert!(free >= 30 && table_hits >= 30 && solid_hits >= 30, "free {free}, table {table_hits}, solids {solid_hits}");
 }
+
+#[test]
+fn the_cache_keeps_only_its_newest_entries() {
+    let dir = crate::common::scratch("grasp_cache_prune");
+    for k in 0..5 {
+        std::fs::write(dir.join(format!("grasps-{k}.json")), "{}").unwrap();
+        // Distinct modification times, oldest first.
+        let t = std::time::SystemTime::UNIX_EPOCH + std::time::Duration::from_secs(1_000_000 + k);
+        std::fs::File::options().write(true).open(dir.join(format!("grasps-{k}.json"))).unwrap().set_modified(t).unwrap();
+    }
+    std::fs::write(dir.join("notes.txt"), "not a cache entry").unwrap();
+    kumitate::grasp::cache::prune(&dir, 3);
+    let mut left: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    left.sort();
+    assert_eq!(left, ["grasps-2.json", "grasps-3.json", "grasps-4.json", "notes.txt"]);
+}

@@ -14,6 +14,9 @@ use std::path::PathBuf;
 /// Bumped whenever grasp planning changes its results.
 const CACHE_VERSION: u32 = 2;
 
+/// Entries kept in the cache folder; the least recently written go first.
+pub const MAX_ENTRIES: usize = 500;
+
 #[derive(Serialize, Deserialize)]
 struct CachedSet {
     version: u32,
@@ -79,7 +82,11 @@ pub fn plan_cached(solid: &Solid, gripper: &Gripper, params: &GraspParams, use_c
     if use_cache {
         if let Some(p) = &path {
             // A cache that cannot be written only costs time next run.
-            let _ = write(p, &key, &set);
+            if write(p, &key, &set).is_ok() {
+                if let Some(dir) = p.parent() {
+                    prune(dir, MAX_ENTRIES);
+                }
+            }
         }
     }
     set
@@ -144,4 +151,23 @@ fn write(path: &PathBuf, key: &str, set: &GraspSet) -> std::io::Result<()> {
             .collect(),
     };
     crate::report::write_atomically(path, serde_json::to_string(&cached)?.as_bytes())
+}
+
+/// Deletes the oldest `grasps-*.json` entries of `dir` beyond `keep` (by
+/// modification time, then name, so that ties go the same way every time).
+pub fn prune(dir: &std::path::Path, keep: usize) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let mut files: Vec<(std::time::SystemTime, PathBuf)> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("grasps-") && n.ends_with(".json")))
+        .filter_map(|p| std::fs::metadata(&p).and_then(|m| m.modified()).ok().map(|t| (t, p)))
+        .collect();
+    if files.len() <= keep {
+        return;
+    }
+    files.sort();
+    for (_, path) in &files[..files.len() - keep] {
+        let _ = std::fs::remove_file(path);
+    }
 }
