@@ -240,3 +240,36 @@ fn an_interrupted_plan_leaves_a_complete_plan_json_or_none() {
         assert!(replay.status.success(), "killed after {delay_ms} ms: {}", String::from_utf8_lossy(&replay.stderr));
     }
 }
+
+#[test]
+fn a_robot_turned_around_plans_the_turned_assembly_and_verifies() {
+    // The robot 1 m along +x facing back (yaw 180 deg), its table and the
+    // assembly turned with it: the same problem seen from the other side.
+    let dir = out_dir("turned");
+    std::fs::create_dir_all(&dir).unwrap();
+    let soma3 = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/soma3.toml")).unwrap();
+    let turned = soma3.replacen(
+        "units = \"mm\"",
+        "units = \"mm\"\n[robot]\npose = { xyz = [1000.0, 0.0, 0.0], rpy = [0.0, 0.0, 180.0] }\n[table]\nheight = 800.0\ncenter = [500.0, 0.0]\nsize = [600.0, 1200.0]\n[assembly]\npose = { xyz = [600.0, 0.0, 800.0], rpy = [0.0, 0.0, 180.0] }",
+        1,
+    );
+    let scene = dir.join("turned.toml");
+    std::fs::write(&scene, turned).unwrap();
+    let directions = |scene: &str| -> Vec<Vec<f64>> {
+        let out = kumitate(&["sequence", scene, "--json"]);
+        let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+        array(&doc["orders"][0], "directions").iter().map(|d| array_f64(d)).collect()
+    };
+    // Insertion directions (world frame) are the original ones turned by 180 deg about z.
+    for (a, b) in directions("scenes/soma3.toml").iter().zip(directions(scene.to_str().unwrap())) {
+        assert!((a[0] + b[0]).abs() < 1e-6 && (a[1] + b[1]).abs() < 1e-6 && (a[2] - b[2]).abs() < 1e-6, "{a:?} vs {b:?}");
+    }
+    let out = kumitate(&["plan", scene.to_str().unwrap(), "-o", dir.join("out").to_str().unwrap(), "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let plan: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out/plan.json")).unwrap()).unwrap();
+    assert_eq!(plan["simulation"]["success"], Value::Bool(true));
+}
+
+fn array_f64(v: &Value) -> Vec<f64> {
+    v.as_array().map(|a| a.iter().filter_map(Value::as_f64).collect()).unwrap_or_default()
+}
