@@ -190,13 +190,15 @@ fn main() -> ExitCode {
     }
 }
 
+/// More worker threads than this only cost memory (one stack each).
+const MAX_THREADS: usize = 256;
+
 fn configure_threads(common: &Common) -> Result<(), Error> {
     if let Some(n) = common.threads {
-        if n == 0 {
-            return Err(Error::Usage("--threads must be at least 1".into()));
+        if n == 0 || n > MAX_THREADS {
+            return Err(Error::Usage(format!("--threads must be between 1 and {MAX_THREADS}, got {n}")));
         }
-        // Fails only if a pool already exists, which cannot happen this early.
-        let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();
+        rayon::ThreadPoolBuilder::new().num_threads(n).build_global().map_err(|e| Error::Usage(format!("--threads {n}: cannot start the worker threads: {e}")))?;
     }
     Ok(())
 }
@@ -205,8 +207,6 @@ fn run_plan(scene: &std::path::Path, out: Option<PathBuf>, planner: &str, reacha
     let time_limit = kumitate::progress::TimeLimit::from_seconds(time_limit)?;
     configure_threads(common)?;
     let planner: kumitate::motion::Planner = planner.parse().map_err(Error::Usage)?;
-    let name = kumitate::scene::load(scene)?.name;
-    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(name));
     let options = kumitate::pipeline::PipelineOptions {
         seed: common.seed,
         use_cache: !common.no_cache,
@@ -217,7 +217,7 @@ fn run_plan(scene: &std::path::Path, out: Option<PathBuf>, planner: &str, reacha
         render,
         time_limit,
     };
-    let result = kumitate::pipeline::plan(scene, &dir, &options)?;
+    let result = kumitate::pipeline::plan(scene, out.as_deref(), &options)?;
     if !common.quiet {
         print!("{}", result.summary);
     }

@@ -62,26 +62,44 @@ fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<()> {
     report::write_atomically(&path, bytes).map_err(|e| Error::io(&path, e))
 }
 
-/// Plans `scene_path` end to end into `dir`.
-pub fn plan(scene_path: &Path, dir: &Path, options: &PipelineOptions) -> Result<PipelineResult> {
+/// The output folder of a run: `out` if given, else `out/<scene name>`.
+pub fn output_dir(out: Option<&Path>, scene: &scene::Scene) -> PathBuf {
+    out.map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("out").join(&scene.name))
+}
+
+/// Plans `scene_path` end to end into `out` (default `out/<scene name>`).
+pub fn plan(scene_path: &Path, out: Option<&Path>, options: &PipelineOptions) -> Result<PipelineResult> {
     let say = |s: &str| {
         if options.verbose {
             eprintln!("{s}");
         }
     };
+    let limit = options.time_limit;
+    let t = Instant::now();
     let scene = scene::load(scene_path)?;
     for w in &scene.warnings {
         say(&format!("warning: {w}"));
     }
+    let dir_buf = output_dir(out, &scene);
+    let dir = dir_buf.as_path();
+    // A new run's outputs replace the last run's: no plan.json from an earlier
+    // run survives beside this run's pictures if this one stops early.
+    let plan_path = dir.join("plan.json");
+    if plan_path.exists() {
+        std::fs::remove_file(&plan_path).map_err(|e| Error::io(&plan_path, e))?;
+    }
+    // What has been completed, for the report of a run stopped by the time limit.
+    let mut completed: Vec<String> = vec![format!("loading the scene ({:.0} ms)", t.elapsed().as_secs_f64() * 1e3)];
+    limit.check("loading the robot", &completed)?;
     let robot_path = scene.robot.model.clone().unwrap_or_else(Robot::bundled_path);
     let robot = Arc::new(Robot::load(&robot_path)?);
+    limit.check("the contact analysis", &completed)?;
     let contacts = ContactGraph::build(&scene);
+    completed.push("robot and contacts".to_string());
+    limit.check("grasp planning", &completed)?;
     let gripper = Gripper::bundled();
     let mut elapsed = ElapsedReport::default();
 
-    let limit = options.time_limit;
-    // What has been completed, for the report of a run stopped by the time limit.
-    let mut completed: Vec<String> = Vec::new();
     let t = Instant::now();
     let sets = grasp::plan_scene(&scene, &gripper, options.seed, options.use_cache);
     elapsed.grasps = t.elapsed().as_secs_f64() * 1e3;
@@ -155,12 +173,8 @@ pub fn plan(scene_path: &Path, dir: &Path, options: &PipelineOptions) -> Result<
             _ => break (motion, trajectory, spans, simulation),
         }
     };
-    // plan.json goes last: a run interrupted from here on leaves no plan.json
-    // rather than an earlier one beside this run's trajectory.csv.
-    let plan_path = dir.join("plan.json");
-    if plan_path.exists() {
-        std::fs::remove_file(&plan_path).map_err(|e| Error::io(&plan_path, e))?;
-    }
+    // plan.json goes last (the earlier one was removed at the start): a run
+    // interrupted before it leaves no plan.json beside this run's files.
     write(dir, "trajectory.csv", report::plan::trajectory_csv(&robot, &trajectory).as_bytes())?;
     write(dir, "scene.xml", crate::sim::mjcf::write_mjcf(&scene, &robot, &motion.start).as_bytes())?;
     let mut plan_doc = report::plan::plan_report(&scene, &robot, sequence_report, &motion, &trajectory, &spans, elapsed);

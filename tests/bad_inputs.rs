@@ -712,3 +712,35 @@ fn simulate_rejects_a_broken_trajectory_csv() {
     std::fs::write(fixture.dir.join("trajectory.csv"), with_row(2, &word)).unwrap();
     assert_bad_input(&kumitate(&["simulate", fixture.plan().to_str().unwrap()]), "trajectory.csv", &["line 3", "not a number"]);
 }
+
+// ---------------------------------------------------------------- start poses
+
+/// Two 30 mm cubes of the assembly's row, the first waiting at `start_a`
+/// (and the second at `start_b` when given), on the bundled table (top at 800 mm).
+fn waiting(start_a: &str, start_b: Option<&str>) -> String {
+    let b = start_b.map(|s| format!("start = {{ xyz = {s} }}\n")).unwrap_or_default();
+    scene_text(&format!(
+        "\n[[part]]\nname = \"a\"\npolycube = {{ cube = 30.0, cells = [[0, 0, 0]] }}\ndensity = 700.0\nstart = {start_a}\n\
+         \n[[part]]\nname = \"b\"\npolycube = {{ cube = 30.0, cells = [[1, 0, 0]] }}\ndensity = 700.0\n{b}"
+    ))
+}
+
+#[test]
+fn start_poses_must_rest_on_the_table_clear_of_everything() {
+    let dir = scratch("start_poses");
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        ("floating.toml", waiting("{ xyz = [450.0, -250.0, 900.0] }", None), vec!["part[0].start", "100.00 mm above the table"]),
+        ("sunk.toml", waiting("{ xyz = [450.0, -250.0, 780.0] }", None), vec!["part[0].start", "20.00 mm inside the table"]),
+        ("tipping.toml", waiting("{ xyz = [450.0, -250.0, 800.0], rpy = [0.0, 30.0, 0.0] }", None), vec!["part[0].start"]),
+        ("off_the_edge.toml", waiting("{ xyz = [450.0, -610.0, 800.0] }", None), vec!["part[0].start", "beyond the table's edge"]),
+        ("in_the_assembly.toml", waiting("{ xyz = [400.0, 0.0, 800.0] }", None), vec!["part[0].start", "waits inside the assembly", "\"a\""]),
+        ("overlapping.toml", waiting("{ xyz = [450.0, -250.0, 800.0] }", Some("[425.0, -250.0, 800.0]")), vec!["part[0].start", "overlap by 10.00 mm"]),
+    ];
+    for (name, text, needles) in cases {
+        let mut all = vec![name];
+        all.extend(needles);
+        expect_input(load_as(&dir, name, &text), &all);
+    }
+    // Resting on the table, clear of the assembly and of each other: fine.
+    load_as(&dir, "fine.toml", &waiting("{ xyz = [450.0, -250.0, 800.0] }", Some("[450.0, 250.0, 800.0]"))).unwrap_or_else(|e| panic!("{e}"));
+}

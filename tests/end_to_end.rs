@@ -123,7 +123,7 @@ fn the_time_limit_stops_a_plan_and_says_how_far_it_got() {
     let out = kumitate(&["plan", "scenes/soma3.toml", "-o", dir.to_str().unwrap(), "--time-limit", "0.000001"]);
     assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("time limit of 0.000001 s reached during") && err.contains("completed: grasps"), "{err}");
+    assert!(err.contains("time limit of 0.000001 s reached during") && err.contains("completed: loading the scene"), "{err}");
     assert!(!dir.join("plan.json").exists(), "no plan.json from a run that did not finish");
     for bad in ["0", "-1", "nan", "inf", "soon"] {
         let out = kumitate(&["plan", "scenes/soma3.toml", "-o", dir.to_str().unwrap(), &format!("--time-limit={bad}")]);

@@ -332,7 +332,9 @@ polycube = { cube = 300.0, cells = [[0, 0, 0]] }
 density = 700.0
 start = { xyz = [0.0, 2000.0, 0.0] }
 ";
-    let text = format!("schema = \"kumitate.scene/1\"\nname = \"huge\"\nunits = \"m\"\n{huge}");
+    // A table the waiting part fits on.
+    let table = "[table]\nheight = 0.0\ncenter = [0.0, 2000.0]\nsize = [1000.0, 1000.0]\n";
+    let text = format!("schema = \"kumitate.scene/1\"\nname = \"huge\"\nunits = \"m\"\n{table}{huge}");
     let scene = load_text(&no_dir(), "huge.toml", &text).unwrap_or_else(|e| panic!("{e}"));
     assert!(
         scene.warnings.iter().any(|w| w.contains("\"big\"") && w.contains("300.0 m") && w.contains("units (\"m\")")),

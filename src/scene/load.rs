@@ -163,6 +163,11 @@ impl Loader<'_> {
         self.check_interference(&scene)?;
         let mut unit_warnings = Vec::new();
         self.check_units(&scene, &mut unit_warnings);
+        self.check_start_poses(&scene).map_err(|e| match e {
+            // A part that cannot wait on the table is most often a unit mistake: say so.
+            Error::Input { file, field, reason } if !unit_warnings.is_empty() => Error::Input { file, field, reason: format!("{reason} ({})", unit_warnings.join("; ")) },
+            other => other,
+        })?;
         warnings.extend(unit_warnings.iter().cloned());
         let graph = super::ContactGraph::build(&scene);
         for (i, part) in scene.parts.iter().enumerate() {
@@ -178,6 +183,47 @@ impl Loader<'_> {
         warnings.extend(layout_warnings);
         scene.warnings = warnings;
         Ok(scene)
+    }
+
+    /// A given start pose must rest stably on the table, within its edges, clear
+    /// of the assembly and of the other given start poses.
+    fn check_start_poses(&self, scene: &Scene) -> Result<()> {
+        let tolerance = scene.planner.contact_tolerance;
+        let table = &scene.table;
+        let placed: Vec<(usize, &Part)> = scene.parts.iter().enumerate().filter(|(_, p)| !p.start_is_auto).collect();
+        for &(i, part) in &placed {
+            let field = format!("part[{i}].start");
+            let world: Vec<_> = part.solid.surface.vertices.iter().map(|v| part.start * v).collect();
+            let lowest = world.iter().map(|v| v.z).fold(f64::INFINITY, f64::min);
+            let mm = |m: f64| m * 1e3;
+            if lowest < table.height - tolerance {
+                return Err(self.err(field, format!("part \"{}\" waits {:.2} mm inside the table (its lowest point at z = {:.2} mm, the table top at {:.2} mm)", part.name, mm(table.height - lowest), mm(lowest), mm(table.height))));
+            }
+            if lowest > table.height + tolerance {
+                return Err(self.err(field, format!("part \"{}\" waits {:.2} mm above the table: a waiting part must rest on it", part.name, mm(lowest - table.height))));
+            }
+            let feet: Vec<[f64; 2]> = world.iter().filter(|v| v.z <= table.height + tolerance).map(|v| [v.x, v.y]).collect();
+            let com = part.start * part.solid.unit_mass.center_of_mass;
+            let hull = crate::geometry::planar::convex_hull_2d(&feet);
+            if hull.len() < 3 || crate::geometry::planar::signed_distance_inside(&hull, &[com.x, com.y]) <= 0.0 {
+                return Err(self.err(field, format!("part \"{}\" would tip over in its start pose: its centre of mass is not above the face it stands on", part.name)));
+            }
+            if !world.iter().all(|v| table.contains_xy(v.x, v.y, 0.0)) {
+                return Err(self.err(field, format!("part \"{}\" waits beyond the table's edge", part.name)));
+            }
+            let spacing = |a: &Part, b: &Part| (tolerance * 4.0).max(a.solid.aabb.extents().min().min(b.solid.aabb.extents().min()) / 15.0);
+            for other in &scene.parts {
+                if let Some(p) = deepest_penetration(&part.solid, &part.start, &other.solid, &other.goal, spacing(part, other)).filter(|p| p.depth > tolerance) {
+                    return Err(self.err(field, format!("part \"{}\" waits inside the assembly: it overlaps \"{}\" there by {:.2} mm", part.name, other.name, mm(p.depth))));
+                }
+            }
+            for &(_, other) in placed.iter().filter(|(j, _)| *j > i) {
+                if let Some(p) = deepest_penetration(&part.solid, &part.start, &other.solid, &other.start, spacing(part, other)).filter(|p| p.depth > tolerance) {
+                    return Err(self.err(field, format!("the start poses of \"{}\" and \"{}\" overlap by {:.2} mm", part.name, other.name, mm(p.depth))));
+                }
+            }
+        }
+        Ok(())
     }
 
     fn planner(&self, file: &SceneFile) -> Result<PlannerParams> {
