@@ -200,7 +200,15 @@ impl Planned {
     }
 
     fn plan(&self, search: Search) -> SequenceResult {
-        seq::plan(&self.scene, &self.contacts, &self.grasps, SequenceOptions::default(), search, None).expect("sequence plan")
+        self.plan_with(SequenceOptions::default(), search)
+    }
+
+    fn evaluator_with(&self, options: SequenceOptions) -> Evaluator<'_> {
+        Evaluator { options, ..self.evaluator() }
+    }
+
+    fn plan_with(&self, options: SequenceOptions, search: Search) -> SequenceResult {
+        seq::plan(&self.scene, &self.contacts, &self.grasps, options, search, None).expect("sequence plan")
     }
 
     fn index(&self, name: &str) -> usize {
@@ -262,12 +270,9 @@ fn compare_searches(label: &str, p: &Planned) -> f64 {
     subsets.best
 }
 
-#[test]
-fn block_under_a_bar_cannot_go_straight_up() {
-    // A bridge (two pillars and a lintel) with a block on the table beneath it,
-    // 30 mm below the lintel and 30 mm from each pillar: the block touches only
-    // the table, and straight up (case a) runs into the lintel within the 50 mm
-    // starting offset.
+/// A bridge (two pillars and a lintel) with a block on the table beneath it,
+/// 30 mm below the lintel and 30 mm from each pillar; grasps from seed 0.
+fn bridge() -> Planned {
     let parts: Vec<(String, Vec<[i64; 3]>)> = vec![
         ("block".into(), vec![[0, 0, 0]]),
         ("left".into(), vec![[-2, 0, 0], [-2, 0, 1]]),
@@ -276,7 +281,14 @@ fn block_under_a_bar_cannot_go_straight_up() {
     ];
     let text = scene_toml("bridge", 30.0, &parts);
     let scene = kumitate::scene::load_str(&text, Path::new("bridge.toml")).unwrap_or_else(|e| panic!("scene loads: {e}\n{text}"));
-    let p = prepare(scene, 0);
+    prepare(scene, 0)
+}
+
+#[test]
+fn block_under_a_bar_cannot_go_straight_up() {
+    // The block under the bridge touches only the table, and straight up (case a)
+    // runs into the lintel within the 50 mm starting offset.
+    let p = bridge();
     let (block, left, right, lintel) = (p.index("block"), p.index("left"), p.index("right"), p.index("lintel"));
     assert!(!p.contacts.with_table(block).is_empty(), "the block rests on the table");
     for other in [left, right, lintel] {
@@ -465,3 +477,372 @@ fn subsets_search_keeps_ties_that_appear_after_a_dominated_prefix() {
     assert_eq!(subsets.optimal, permutations.optimal, "the subset search lists every tied optimum");
 }
 
+
+// ---------------------------------------------------------------------------
+// Stability (the tipping angle) and the options beyond the paper.
+
+/// A scene of 30 mm polycubes, loaded from TOML text, with grasps from `seed`.
+fn polycubes(name: &str, parts: &[(&str, Vec<[i64; 3]>)], seed: u64) -> Planned {
+    let parts: Vec<(String, Vec<[i64; 3]>)> = parts.iter().map(|(n, c)| (n.to_string(), c.clone())).collect();
+    let text = scene_toml(name, 30.0, &parts);
+    let scene = kumitate::scene::load_str(&text, Path::new("x.toml")).unwrap_or_else(|e| panic!("{name} loads: {e}\n{text}"));
+    prepare(scene, seed)
+}
+
+/// A seed scene from scenes/, with grasps from seed 0.
+fn seed_scene(name: &str) -> Planned {
+    let scene = kumitate::scene::load(&scenes_dir().join(format!("{name}.toml"))).unwrap_or_else(|e| panic!("{name} loads: {e}"));
+    prepare(scene, 0)
+}
+
+fn bit(i: usize) -> u64 {
+    1 << i
+}
+
+fn names_of(p: &Planned, orders: &[Vec<usize>]) -> Vec<Vec<String>> {
+    orders.iter().map(|o| o.iter().map(|&i| p.scene.parts[i].name.clone()).collect()).collect()
+}
+
+/// The listed orders by part indices.
+fn by_order(r: &SequenceResult) -> BTreeMap<Vec<usize>, &seq::OrderResult> {
+    r.orders.iter().map(|o| (o.order.clone(), o)).collect()
+}
+
+/// Two results are the same: the same optimum, best score, and per order the same score and step evaluations.
+#[track_caller]
+fn assert_same_result(label: &str, a: &SequenceResult, b: &SequenceResult) {
+    assert_eq!(a.optimal, b.optimal, "{label}: optimal orders");
+    assert_eq!(a.best, b.best, "{label}: best score");
+    let (a, b) = (by_order(a), by_order(b));
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>(), "{label}: listed orders");
+    for (order, x) in &a {
+        let y = b[order];
+        assert_eq!(x.score, y.score, "{label}: score of {order:?}");
+        assert_eq!(x.steps.len(), y.steps.len(), "{label}: steps of {order:?}");
+        for (k, (s, t)) in x.steps.iter().zip(&y.steps).enumerate() {
+            assert_eq!(**s, **t, "{label}: order {order:?}, step {k}");
+        }
+    }
+}
+
+#[track_caller]
+fn assert_angle(got: f64, expected: f64, what: &str) {
+    assert!(
+        (got - expected).abs() < 1e-9,
+        "{what}: stability {got} rad ({:.4} deg), expected {expected} rad ({:.4} deg)",
+        got.to_degrees(),
+        expected.to_degrees()
+    );
+}
+
+#[test]
+fn stability_on_the_table_is_the_tipping_angle_at_the_nearest_edge() {
+    use std::f64::consts::FRAC_PI_4;
+    // Tipping angle = atan(horizontal distance to the nearest support edge / height of
+    // the centre of mass above it). A cube: atan(15 / 15). A 2x1x1 bar lying flat:
+    // atan(15 / 15) over a long edge (its ends, atan(30 / 15) = 63.4 deg, are further).
+    // A 1x1x3 bar standing upright: atan(15 / 45) = 18.4 deg.
+    let cases: Vec<(&str, Vec<[i64; 3]>, f64)> = vec![
+        ("cube", vec![[0, 0, 0]], FRAC_PI_4),
+        ("bar_flat", vec![[0, 0, 0], [1, 0, 0]], FRAC_PI_4),
+        ("bar_along_y", vec![[3, 1, 0], [3, 2, 0]], FRAC_PI_4),
+        ("bar_upright", vec![[0, 0, 0], [0, 0, 1], [0, 0, 2]], (15.0f64 / 45.0).atan()),
+        // An L of three cubes flat on the table: the support is the hull of its footprint,
+        // (0, 0) (60, 0) (60, 30) (30, 60) (0, 60); the centre of mass (25, 25) mm is 25 mm
+        // from the edges x = 0 and y = 0, 35 mm from x = 60 and y = 60, and 40 / sqrt(2) =
+        // 28.3 mm from the cut corner x + y = 90: atan(25 / 15) = 59.0 deg.
+        ("l_flat", vec![[0, 0, 0], [1, 0, 0], [0, 1, 0]], (25.0f64 / 15.0).atan()),
+    ];
+    for (name, cells, expected) in cases {
+        let p = polycubes(name, &[(name, cells)], 0);
+        let e = p.evaluator().evaluate(0, 0);
+        assert!(e.feasible(), "{name} on the table: {:?}", e.failure);
+        assert_angle(e.stability, expected, name);
+    }
+}
+
+#[test]
+fn an_overhanging_part_is_unstable_and_the_reason_gives_the_overhang() {
+    // A bar lying on a one-cube post with only its end cube on it: its centre of mass
+    // is length / 2 - 30 mm beyond the post's edge, 15 mm for three cubes, 30 mm for four.
+    for (cubes, overhang) in [(3, "15.0"), (4, "30.0")] {
+        let bar: Vec<[i64; 3]> = (0..cubes).map(|x| [x, 0, 1]).collect();
+        let p = polycubes("overhang", &[("post", vec![[0, 0, 0]]), ("bar", bar)], 0);
+        let (post, bar) = (p.index("post"), p.index("bar"));
+        assert!(p.contacts.with_table(bar).is_empty(), "the bar is 30 mm above the table");
+        assert_eq!(p.contacts.between(bar, post).len(), 1, "the bar rests on the post's top only");
+        let e = p.evaluator().evaluate(bit(post), bar);
+        assert_eq!(e.stability, 0.0, "{cubes} cubes");
+        assert_eq!(e.failed_quality, Some("stability"));
+        assert_eq!(e.graspability, 0, "nothing after the failing quality is evaluated");
+        assert_eq!(e.failure.as_deref(), Some(format!("unstable: centre of mass outside the support polygon by {overhang} mm").as_str()), "{cubes} cubes");
+        // The post alone stands (a cube: 45 deg); the bar first has nothing under it.
+        assert_angle(p.evaluator().evaluate(0, post).stability, std::f64::consts::FRAC_PI_4, "the post");
+        assert_eq!(p.evaluator().evaluate(0, bar).failure.as_deref(), Some("unstable: nothing supports it from below"));
+        let result = p.plan(Search::Subsets);
+        assert_eq!(result.best, 0.0, "no order builds it");
+        assert!(result.optimal.is_empty());
+    }
+    // Two cubes: the centre of mass right above the post's edge counts as unstable.
+    let p = polycubes("balanced", &[("post", vec![[0, 0, 0]]), ("bar", vec![[0, 0, 1], [1, 0, 1]])], 0);
+    let e = p.evaluator().evaluate(bit(p.index("post")), p.index("bar"));
+    assert_eq!(e.stability, 0.0);
+    assert_eq!(e.failure.as_deref(), Some("unstable: the centre of mass is on the edge of the support polygon"));
+}
+
+#[test]
+fn the_tipping_angle_is_measured_from_the_boundary_points_own_height() {
+    use std::f64::consts::FRAC_PI_4;
+    // A plank (z = 30..60, four cubes along x, three along y) on a leg at its x = 0 end
+    // (the leg stands on the table) and on a bar beneath its second cube (x = 30..60,
+    // top at z = 30): the support polygon x = 0..60, y = 0..90 has its x = 0 side on the
+    // table (z = 0) and its x = 60 side on the bar (z = 30). The plank's centre of mass:
+    // x = (15 + 15 + 45 + 75 + 105) / 5 = 51 mm, z = (15 + 4 * 45) / 5 = 39 mm. The nearest
+    // edge is x = 60 (9 mm; the sides y = 0, 90 are 45 mm away), at the bar's height:
+    // atan(9 / (39 - 30)) = 45 deg. From the table's height it would be atan(9 / 39) = 13 deg.
+    let plank: Vec<[i64; 3]> = (0..3).flat_map(|y| [[0, y, 0], [0, y, 1], [1, y, 1], [2, y, 1], [3, y, 1]]).collect();
+    let bar: Vec<[i64; 3]> = (0..3).map(|y| [1, y, 0]).collect();
+    let p = polycubes("plank", &[("bar", bar), ("plank", plank)], 0);
+    let (bar, plank) = (p.index("bar"), p.index("plank"));
+    assert!(!p.contacts.with_table(plank).is_empty() && !p.contacts.between(plank, bar).is_empty(), "the plank touches the table and the bar");
+    let e = p.evaluator().evaluate(bit(bar), plank);
+    // (Stability is evaluated first; the hand then finds no grasp of this plank that
+    // clears the table, which does not matter here.)
+    assert_ne!(e.failed_quality, Some("stability"), "{:?}", e.failure);
+    assert_angle(e.stability, FRAC_PI_4, "plank on the leg and the bar");
+    assert!((e.stability - (9.0f64 / 39.0).atan()).abs() > 0.5, "not measured from the table");
+    // Without the bar only the leg holds it: 51 - 30 = 21 mm outside.
+    let alone = p.evaluator().evaluate(0, plank);
+    assert_eq!(alone.failure.as_deref(), Some("unstable: centre of mass outside the support polygon by 21.0 mm"));
+
+    // An edge whose two ends are at different heights: the height of p_b is interpolated
+    // along it. An L (a foot x = 30..60 on the table, an arm x = 0..30 at z = 30..60 on
+    // a cube) has its centre of mass at (35, 15, 35) mm; its nearest boundary point is
+    // on the long edge y = 0, at x = 35, between the corner x = 0 (on the cube, 30 mm) and
+    // x = 60 (on the table, 0): 30 * (1 - 35 / 60) = 12.5 mm, so atan(15 / (35 - 12.5)) =
+    // 33.7 deg (from the table: atan(15 / 35) = 23.2 deg; from the cube: atan(15 / 5) = 71.6 deg).
+    let p = polycubes("step", &[("cube", vec![[0, 0, 0]]), ("l", vec![[1, 0, 0], [1, 0, 1], [0, 0, 1]])], 0);
+    let (cube, l) = (p.index("cube"), p.index("l"));
+    let e = p.evaluator().evaluate(bit(cube), l);
+    assert!(e.failure.is_none(), "{:?}", e.failure);
+    assert_angle(e.stability, (15.0f64 / 22.5).atan(), "L on the table and the cube");
+}
+
+#[test]
+fn repair_directions_finds_a_way_out_from_under_the_bridge() {
+    let p = bridge();
+    let (block, left, right, lintel) = (p.index("block"), p.index("left"), p.index("right"), p.index("lintel"));
+    let placed = bit(left) | bit(right) | bit(lintel);
+    let repair = SequenceOptions { repair_directions: true, ..SequenceOptions::default() };
+
+    // The paper's only direction for case a, straight up, is swept into the lintel.
+    let paper = p.evaluator().evaluate(placed, block);
+    assert_eq!((paper.case, paper.assemblability, paper.failed_quality), (Some(Case::A), 0.0, Some("assemblability")), "{:?}", paper.failure);
+
+    // Repaired: a free direction whose sweep is clear, with case a's value.
+    let repaired = p.evaluator_with(repair).evaluate(placed, block);
+    assert!(repaired.feasible(), "repaired: {:?}", repaired.failure);
+    assert_eq!(repaired.case, Some(Case::A));
+    assert_eq!(repaired.assemblability, 100.0, "the paper's value of case a");
+    assert_eq!((repaired.stability, repaired.graspability), (paper.stability, paper.graspability), "only assemblability changes");
+    let d = repaired.direction;
+    eprintln!("bridge: repaired n_o = ({:.3}, {:.3}, {:.3}), {:.1} deg above the horizontal", d.x, d.y, d.z, d.z.asin().to_degrees());
+    assert!((d.norm() - 1.0).abs() < 1e-9);
+    assert!(d.z >= 0.0, "free of the table's normal: {d:?}");
+    // Out through the bridge's open side (y), not towards a pillar (x): rising steeper
+    // than 45 deg, the block's top (z = 30 mm) reaches the lintel (z = 60 mm) before it
+    // has left the bridge's 30 mm depth. The sweep lets a part graze an obstacle up to the
+    // contact tolerance (0.5 mm) deep, which allows up to atan(61 / 59) = 45.95 deg.
+    assert!(d.y.abs() > d.x.abs(), "sideways out of the bridge: {d:?}");
+    assert!(d.z.asin().to_degrees() < 45.95, "no steeper than 45 deg (and the tolerance): {d:?}");
+    let part = &p.scene.parts[block];
+    let obstacles: Vec<(&kumitate::geometry::Solid, kumitate::math::Pose)> =
+        [left, right, lintel].iter().map(|&i| (p.scene.parts[i].solid.as_ref(), p.scene.parts[i].goal)).collect();
+    let sweep = |d: &Vec3| {
+        kumitate::geometry::sweep::sweep(&part.solid, &part.goal, d, p.scene.planner.starting_offset, &obstacles, Some(p.scene.table.height), p.scene.planner.contact_tolerance)
+    };
+    assert!(sweep(&d).is_none(), "the repaired direction is clear");
+    let strict = kumitate::geometry::sweep::sweep(&part.solid, &part.goal, &d, p.scene.planner.starting_offset, &obstacles, Some(p.scene.table.height), 0.0);
+    eprintln!("bridge: the repaired direction swept with no tolerance: {strict:?}");
+    assert!(sweep(&Vec3::z()).is_some(), "straight up is not");
+    // Clearest first: 10 degrees steeper (towards +z) is blocked.
+    let horizontal = Vec3::new(d.x, d.y, 0.0).normalize();
+    let elevation = d.z.asin() + 10f64.to_radians();
+    let steeper = horizontal * elevation.cos() + Vec3::z() * elevation.sin();
+    assert!(sweep(&steeper).is_some(), "a steeper direction {steeper:?} would have been chosen first");
+
+    // The option leaves every clear step alone: with only the pillars placed, still straight up.
+    let open = p.evaluator_with(repair).evaluate(bit(left) | bit(right), block);
+    assert!((open.direction - Vec3::z()).norm() < 1e-12 && open.assemblability == 100.0);
+
+    // The plan: building the bridge first becomes feasible.
+    let paper_plan = p.plan(Search::Subsets);
+    let repaired_plan = p.plan_with(repair, Search::Subsets);
+    let bridge_first = vec![left, right, lintel, block];
+    assert_eq!(by_order(&paper_plan)[&bridge_first].score, 0.0);
+    assert!(by_order(&repaired_plan)[&bridge_first].score > 0.0, "with repaired directions the block goes in last");
+    assert!(repaired_plan.best >= paper_plan.best);
+    // Both searches agree with the option on.
+    let permutations = p.plan_with(repair, Search::Permutations);
+    assert_eq!(repaired_plan.optimal, permutations.optimal);
+    assert!(ties(repaired_plan.best, permutations.best));
+    eprintln!(
+        "bridge: paper best {:.3} ({} feasible orders), repaired best {:.3} ({} feasible orders)",
+        paper_plan.best,
+        paper_plan.orders.iter().filter(|o| o.score > 0.0).count(),
+        repaired_plan.best,
+        repaired_plan.orders.iter().filter(|o| o.score > 0.0).count()
+    );
+}
+
+#[test]
+fn repair_directions_does_not_change_soma3() {
+    let p = seed_scene("soma3");
+    let paper = p.plan(Search::Subsets);
+    let repaired = p.plan_with(SequenceOptions { repair_directions: true, ..SequenceOptions::default() }, Search::Subsets);
+    assert_eq!(names_of(&p, &repaired.optimal), vec![vec!["T", "Tri", "Z"]]);
+    assert_same_result("soma3 with --repair-directions", &paper, &repaired);
+}
+
+#[test]
+fn whole_stability_rejects_a_sub_assembly_that_topples() {
+    // A: a cube on the table with an arm reaching out over x = 30..60 at z = 30..60;
+    // its centre of mass x = 25 mm is 5 mm inside its foot (x = 0..30): stable.
+    // B: two cubes standing on the arm's end, centred over it: stable on A.
+    // Together: x = (3 * 25 + 2 * 45) / 5 = 33 mm, 3 mm beyond the foot.
+    let p = polycubes("tower", &[("a", vec![[0, 0, 0], [0, 0, 1], [1, 0, 1]]), ("b", vec![[1, 0, 2], [1, 0, 3]])], 0);
+    let (a, b) = (p.index("a"), p.index("b"));
+    let whole = SequenceOptions { whole_stability: true, ..SequenceOptions::default() };
+
+    let paper = p.evaluator().evaluate(bit(a), b);
+    assert!(paper.feasible(), "per part, B on A stands: {:?}", paper.failure);
+    assert_angle(paper.stability, (15.0f64 / 30.0).atan(), "B on A's arm");
+    assert_angle(p.evaluator().evaluate(0, a).stability, (5.0f64 / 35.0).atan(), "A on its foot");
+
+    let e = p.evaluator_with(whole).evaluate(bit(a), b);
+    assert_eq!(e.failed_quality, Some("stability"));
+    assert_eq!(e.failure.as_deref(), Some("the sub-assembly as a whole is unstable: centre of mass outside the support polygon by 3.0 mm"));
+    // A alone is its own sub-assembly, and stands.
+    assert_eq!(p.evaluator_with(whole).evaluate(0, a), p.evaluator().evaluate(0, a));
+
+    let default_plan = p.plan(Search::Subsets);
+    assert_eq!(default_plan.optimal, vec![vec![a, b]], "the paper's planner builds the tower");
+    let whole_plan = p.plan_with(whole, Search::Subsets);
+    assert_eq!(whole_plan.best, 0.0, "the tower topples");
+    assert!(whole_plan.optimal.is_empty());
+}
+
+/// Every order's score under an option that only adds a failure condition is either
+/// the default's or 0 (and then the added condition is why).
+#[track_caller]
+fn assert_only_removes_orders(label: &str, default: &SequenceResult, option: &SequenceResult, why: &str) -> usize {
+    let (d, o) = (by_order(default), by_order(option));
+    let mut removed = 0;
+    for (order, x) in &o {
+        let reference = d.get(order).unwrap_or_else(|| panic!("{label}: order {order:?} is not listed by default"));
+        if x.score != reference.score {
+            assert_eq!(x.score, 0.0, "{label}: order {order:?} scores {} (default {})", x.score, reference.score);
+            let k = x.failed_step().expect("a failing step");
+            let reason = x.steps[k].failure.as_deref().unwrap();
+            assert!(reason.contains(why), "{label}: order {order:?} fails at step {k} for another reason: {reason}");
+            removed += 1;
+        }
+    }
+    removed
+}
+
+#[test]
+fn whole_stability_keeps_the_documented_seed_scene_results() {
+    let whole = SequenceOptions { whole_stability: true, ..SequenceOptions::default() };
+    for name in ["soma3", "switch"] {
+        let p = seed_scene(name);
+        let default = p.plan(Search::Subsets);
+        let optimal = names_of(&p, &default.optimal);
+        match name {
+            "soma3" => assert_eq!(optimal, vec![vec!["T", "Tri", "Z"]], "soma3's documented unique optimum"),
+            _ => {
+                assert_eq!(optimal.len(), 6, "switch: 6 co-optimal orders: {optimal:?}");
+                assert!(optimal.iter().all(|o| o[0] == "base" && o[4] == "button"), "{optimal:?}");
+            }
+        }
+        let result = p.plan_with(whole, Search::Subsets);
+        assert!(result.best > 0.0 && !result.optimal.is_empty(), "{name} with --whole-stability: no feasible order");
+        let removed = assert_only_removes_orders(&format!("{name} --whole-stability"), &default, &result, "as a whole");
+        eprintln!("{name} --whole-stability: best {:.3} (default {:.3}), optimal {:?}, {removed} orders removed", result.best, default.best, names_of(&p, &result.optimal));
+        assert!(result.best <= default.best);
+        // Both searches agree with the option on.
+        let permutations = p.plan_with(whole, Search::Permutations);
+        assert_eq!(result.optimal, permutations.optimal, "{name}");
+    }
+}
+
+#[test]
+fn clearance_assemblability_is_continuous_and_leaves_the_paper_mode_alone() {
+    use kumitate::sequence::evaluate::clearance_angle;
+    use kumitate::sequence::AssemblabilityMode;
+    let clearance = SequenceOptions { assemblability: AssemblabilityMode::Clearance, ..SequenceOptions::default() };
+    let off = SequenceOptions { assemblability: AssemblabilityMode::Paper, repair_directions: false, whole_stability: false };
+    assert_eq!(off, SequenceOptions::default(), "the defaults are the paper's planner");
+    let paper_values = [0.0, 1.0, 2.0, 3.0, 10.0, 100.0];
+    for name in ["soma3", "switch"] {
+        let p = seed_scene(name);
+        let before = p.plan(Search::Subsets);
+        let with = p.plan_with(clearance, Search::Subsets);
+        let after = p.plan_with(off, Search::Subsets);
+        assert_same_result(&format!("{name}: paper mode before and after a clearance run"), &before, &after);
+        assert!(before.orders.iter().flat_map(|o| &o.steps).all(|s| paper_values.contains(&s.assemblability)), "{name}: paper values are discrete");
+
+        assert!(with.best > 0.0 && !with.optimal.is_empty(), "{name} with --assemblability clearance: no feasible order");
+        // The same steps succeed and fail, with the same S, G, case and n_o; only A changes,
+        // to 1 + the clearance angle of n_o in degrees.
+        let (b, w) = (by_order(&before), by_order(&with));
+        let mut continuous = 0;
+        for (order, x) in &w {
+            let y = b[order];
+            assert_eq!(x.steps.len(), y.steps.len(), "{name}: {order:?}");
+            assert_eq!(x.score > 0.0, y.score > 0.0, "{name}: {order:?} feasible in one mode only");
+            let mut placed = 0u64;
+            for (k, (s, t)) in x.steps.iter().zip(&y.steps).enumerate() {
+                let what = format!("{name}: {order:?} step {k}");
+                assert_eq!((s.stability, s.graspability, s.case, s.direction, s.failed_quality), (t.stability, t.graspability, t.case, t.direction, t.failed_quality), "{what}");
+                let j = order[k];
+                if s.feasible() {
+                    let base = (0..p.scene.parts.len()).filter(|i| placed & bit(*i) != 0);
+                    let normals: Vec<Vec3> = p.contacts.with_table(j).iter().chain(base.flat_map(|i| p.contacts.between(j, i).iter())).map(|n| n.normal).collect();
+                    let expected = 1.0 + clearance_angle(&s.direction, &distinct_normals(&normals)).to_degrees();
+                    assert!((s.assemblability - expected).abs() < 1e-9, "{what}: A = {} vs 1 + clearance {expected}", s.assemblability);
+                    assert!((1.0 - 1e-9..=91.0 + 1e-9).contains(&s.assemblability), "{what}: A = {}", s.assemblability);
+                    if !paper_values.contains(&s.assemblability) && (s.assemblability - s.assemblability.round()).abs() > 1e-3 {
+                        continuous += 1;
+                    }
+                }
+                placed |= bit(j);
+            }
+        }
+        eprintln!("{name} --assemblability clearance: best {:.3}, optimal {:?}, {continuous} steps with non-integer values", with.best, names_of(&p, &with.optimal));
+        let step_of = |order: &[&str], k: usize| {
+            let o: Vec<usize> = order.iter().map(|n| p.index(n)).collect();
+            w[&o].steps[k].assemblability
+        };
+        match name {
+            "soma3" => {
+                assert!(continuous > 0, "soma3: clearance values are continuous");
+                assert_eq!(names_of(&p, &with.optimal), vec![vec!["T", "Tri", "Z"]], "soma3: the optimum under clearance values");
+                // T on the table: 1 + 90. Tri against T (normals +z, +y, -x; case f):
+                // n_o = (-1, 1, 1) / sqrt(3), 1 + asin(1 / sqrt(3)) = 36.26. Z on both (+z, -y; case c):
+                // n_o = (0, -1, 1) / sqrt(2), 1 + 45.
+                let expected = [91.0, 1.0 + (1.0f64 / 3f64.sqrt()).asin().to_degrees(), 46.0];
+                for (k, e) in expected.iter().enumerate() {
+                    assert!((step_of(&["T", "Tri", "Z"], k) - e).abs() < 1e-6, "soma3 T Tri Z step {k}: {} vs {e}", step_of(&["T", "Tri", "Z"], k));
+                }
+            }
+            _ => {
+                // Capacitors in their slots (case h): n_o straight up along the walls, 1 as the paper.
+                let order = ["base", "cap_left", "cap_middle", "cap_right", "button"];
+                for (k, e) in [91.0, 1.0, 1.0, 1.0, 91.0].iter().enumerate() {
+                    assert!((step_of(&order, k) - e).abs() < 1e-6, "switch step {k}: {} vs {e}", step_of(&order, k));
+                }
+            }
+        }
+    }
+}
