@@ -216,3 +216,90 @@ density = 7800.0
     assert_directions(graph.with_table(0), &[(Vec3::z(), 0.5 * segments as f64 * 4e-4 * (2.0 * std::f64::consts::PI / segments as f64).sin())]);
     assert!(graph.with_table(1).is_empty());
 }
+
+#[test]
+fn round_peg_of_24_facets_in_a_round_hole_of_32_facets_with_clearance() {
+    use kumitate::sequence::assemblability::{classify, Case};
+    // The hole's corners are 10 mm from the axis, the peg's 9.8 mm: the peg's corners
+    // clear the hole's walls by 0.16 mm at least (at 15 deg: 10 cos(5.625) / cos(1.875) =
+    // 9.957 mm), and the facing facets are 0.19 to 0.28 mm apart, within the 0.5 mm tolerance.
+    let (hole_r, peg_r, floor, height) = (0.01, 0.0098, 0.005, 0.03);
+    let hole = cup(hole_r, 0.02, floor, height, 32);
+    let peg = cylinder(peg_r, floor, floor + 0.04, 24);
+    let found = normals(&peg, &hole);
+    let up: Vec<&ContactNormal> = found.iter().filter(|n| n.normal.z > 0.999).collect();
+    let radial: Vec<&ContactNormal> = found.iter().filter(|n| n.normal.z.abs() < 1e-9).collect();
+    assert_eq!(up.len(), 1, "one floor normal: {}", describe(&found));
+    let polygon_area = 0.5 * 24.0 * peg_r * peg_r * (2.0 * std::f64::consts::PI / 24.0).sin();
+    assert_rel(up[0].area, polygon_area, 1e-6, "floor contact: the peg's whole bottom");
+
+    // Facets touch when they face each other within 3 degrees. The peg's facet normals
+    // lie at 7.5 + 15 k deg, the hole's at 5.625 + 11.25 m: in every 45 deg the peg's
+    // facets at 7.5 and 37.5 face the hole's at 5.625 and 39.375 (1.875 deg apart), and
+    // the one at 22.5 is 5.625 deg from its nearest hole facets and touches nothing.
+    // So 16 radial normals, each the bisector of its pair, pointing at the axis.
+    let expected: Vec<f64> = (0..8).flat_map(|k| [6.5625 + 45.0 * k as f64, 38.4375 + 45.0 * k as f64]).collect();
+    assert_eq!(radial.len(), expected.len(), "a ring of radial normals: {}", describe(&found));
+    assert_eq!(found.len(), expected.len() + 1, "nothing else: {}", describe(&found));
+    for degrees in &expected {
+        let a = degrees.to_radians();
+        let n = find(&found, -Vec3::new(a.cos(), a.sin(), 0.0)).unwrap_or_else(|| panic!("no radial normal at {degrees} deg: {}", describe(&found)));
+        assert!(n.area > 0.0);
+        for p in &n.points {
+            let r = p.x.hypot(p.y);
+            assert!(r > peg_r * (7.5f64).to_radians().cos() - 1e-9 && r < hole_r + 1e-9, "contact point {p:?} at radius {r}");
+            assert!(p.z >= floor - 1e-12 && p.z <= height + 1e-12, "contact point at z {}", p.z);
+        }
+    }
+    // The ring surrounds the axis (its widest gap is 31.9 deg), so with the floor this is
+    // the paper's case h: a peg in a blind hole, n_o straight out of it.
+    let all: Vec<Vec3> = found.iter().map(|n| n.normal).collect();
+    let class = classify(&all);
+    assert_eq!(class.case, Case::H, "{}", describe(&found));
+    assert_eq!(class.candidates.len(), 1, "down is into the floor: {:?}", class.candidates);
+    assert!((class.candidates[0] - Vec3::z()).norm() < 1e-9, "n_o {:?}", class.candidates[0]);
+
+    // With 1 mm more clearance (corners at 8.8 mm) the walls are out of reach: only the
+    // floor, and the peg lifts out as a part on a face (case a).
+    let loose = cylinder(0.0088, floor, floor + 0.04, 24);
+    let only_floor = normals(&loose, &hole);
+    assert_eq!(only_floor.len(), 1, "{}", describe(&only_floor));
+    assert_eq!(classify(&[only_floor[0].normal]).case, Case::A);
+
+    // The same in a scene (mm, mesh files): the contact graph, with the scene's
+    // contact tolerance, gives the planner the same normals and case h.
+    let dir = scratch("round_peg_24_in_32");
+    write_obj(&dir, "cup.obj", &cup(10.0, 20.0, 5.0, 30.0, 32));
+    write_obj(&dir, "peg.obj", &cylinder(9.8, 0.0, 40.0, 24));
+    let text = r#"
+schema = "kumitate.scene/1"
+name = "round-peg-24-in-32"
+units = "mm"
+
+[[part]]
+name = "cup"
+mesh = "cup.obj"
+density = 2700.0
+
+[[part]]
+name = "peg"
+mesh = "peg.obj"
+pose = { xyz = [0.0, 0.0, 5.0], rpy = [0.0, 0.0, 0.0] }
+density = 7800.0
+"#;
+    let path = dir.join("round_peg.toml");
+    std::fs::write(&path, text).unwrap();
+    let scene = load(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(scene.planner.contact_tolerance, TOLERANCE, "the default contact tolerance");
+    let graph = kumitate::scene::ContactGraph::build(&scene);
+    let (cup_i, peg_i) = (scene.part_index("cup").unwrap(), scene.part_index("peg").unwrap());
+    let peg_normals = graph.between(peg_i, cup_i);
+    assert_eq!(peg_normals.iter().filter(|n| n.normal.z.abs() < 1e-9).count(), 16, "{}", describe(peg_normals));
+    assert_eq!(peg_normals.iter().filter(|n| n.normal.z > 0.999).count(), 1, "{}", describe(peg_normals));
+    assert_eq!(peg_normals.len(), 17);
+    assert!(graph.with_table(peg_i).is_empty());
+    let normals: Vec<Vec3> = graph.with_table(peg_i).iter().chain(peg_normals).map(|n| n.normal).collect();
+    let class = classify(&normals);
+    assert_eq!(class.case, Case::H);
+    assert!((class.candidates[0] - Vec3::z()).norm() < 1e-9);
+}
