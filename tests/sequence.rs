@@ -846,3 +846,41 @@ fn clearance_assemblability_is_continuous_and_leaves_the_paper_mode_alone() {
         }
     }
 }
+
+/// Char columns of `|` in a line.
+fn bars(line: &str) -> Vec<usize> {
+    line.chars().enumerate().filter(|(_, c)| *c == '|').map(|(i, _)| i).collect()
+}
+
+#[test]
+fn the_text_table_lines_up_its_columns() {
+    use kumitate::report::sequence::{sequence_report, sequence_text};
+    use kumitate::sequence::AssemblabilityMode;
+    // The switch's labels ("base cap_left cap_middle cap_right button") are longer than
+    // the order column's old fixed width; clearance values have decimals.
+    for (name, options) in [
+        ("soma3", SequenceOptions::default()),
+        ("switch", SequenceOptions::default()),
+        ("soma3", SequenceOptions { assemblability: AssemblabilityMode::Clearance, ..SequenceOptions::default() }),
+    ] {
+        let p = seed_scene(name);
+        let result = p.plan_with(options, Search::Subsets);
+        let report = sequence_report(&p.scene, &result);
+        let text = sequence_text(&report);
+        let lines: Vec<&str> = text.lines().collect();
+        let header = bars(lines[1]);
+        assert_eq!(header.len(), 3, "{name}: header {:?}", lines[1]);
+        let rows = &lines[2..2 + report.orders.len()];
+        for row in rows {
+            assert_eq!(bars(row)[..3], header[..], "{name}: row and header columns differ:\n{}\n{row}", lines[1]);
+        }
+        // Each step within a column starts at the same place in every row: the rows of
+        // complete orders have the same text up to the tail at the same width.
+        let complete: Vec<&&str> = rows.iter().filter(|r| r.contains("score ")).collect();
+        let tail = complete[0].find("score ").unwrap();
+        assert!(complete.iter().all(|r| r.find("score ") == Some(tail)), "{name}: the scores start in one column:\n{text}");
+        let longest = report.orders.iter().map(|o| o.order.join(" ").chars().count()).max().unwrap();
+        assert_eq!(header[0], 2 + longest + 1, "{name}: the order column is as wide as the longest label");
+        eprintln!("{text}");
+    }
+}

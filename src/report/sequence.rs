@@ -89,28 +89,83 @@ fn cell_minimum(values: &[f64], k: usize) -> bool {
 }
 
 /// The table as text: one row per order, S | G | A per step; `*` marks each
-/// row's minima, `>` the optimal rows; failed rows end with their reason.
+/// row's minima, `>` the optimal rows; failed rows end with their reason. Every
+/// column, and every step within a column, is as wide as its widest entry (the
+/// order column as the longest label), so that headers and rows line up.
 pub fn sequence_text(report: &SequenceReport) -> String {
     let mut s = String::new();
     let n = report.parts.len();
     let _ = writeln!(s, "scene {}: {} parts, {} orders, search {:?}, {} evaluations, {:.1} ms", report.scene, n, report.orders_total, report.search, report.evaluations, report.elapsed_ms);
-    let _ = writeln!(s, "  order{:w$} | stability (rad){:w2$} | graspability{:w3$} | assemblability (case)", "", "", "", w = (n * 5).saturating_sub(5), w2 = (n * 7).saturating_sub(15), w3 = (n * 6).saturating_sub(12));
-    for o in &report.orders {
-        let optimal = report.optimal.contains(&o.order);
-        let mark = |on: bool| if on { "*" } else { " " };
-        let order = o.order.join(" ");
-        let st: Vec<String> = (0..o.stability.len()).map(|k| format!("{:.2}{}", o.stability[k], mark(o.feasible && cell_minimum(&o.stability, k)))).collect();
-        let g: Vec<f64> = o.graspability.iter().map(|&v| v as f64).collect();
-        let gr: Vec<String> = (0..g.len()).map(|k| format!("{:>4}{}", o.graspability[k], mark(o.feasible && cell_minimum(&g, k)))).collect();
-        let a: Vec<String> = (0..o.assemblability.len())
-            .map(|k| format!("{:>3}{}{}", o.assemblability[k], o.assemblability_case[k].map(|c| format!("({c})")).unwrap_or_default(), mark(o.feasible && cell_minimum(&o.assemblability, k))))
-            .collect();
-        let _ = write!(s, "{} {:<w$} | {:<w2$} | {:<w3$} | {}", if optimal { ">" } else { " " }, order, st.join(" "), gr.join(" "), a.join(" "), w = n * 5, w2 = n * 6, w3 = n * 6);
-        if o.feasible {
-            let _ = writeln!(s, "  score {:.2}", o.score);
-        } else {
-            let _ = writeln!(s, "  {}", o.failure.clone().unwrap_or_default());
-        }
+    // Each step's entry is a value (right-aligned) and a suffix (the case, the minimum's mark).
+    type Entries = Vec<(String, String)>;
+    struct Row {
+        optimal: bool,
+        order: String,
+        qualities: [Entries; 3],
+        tail: String,
+    }
+    let value = |v: f64| if v.fract() == 0.0 { format!("{v}") } else { format!("{v:.1}") };
+    let rows: Vec<Row> = report
+        .orders
+        .iter()
+        .map(|o| {
+            let mark = |values: &[f64], k: usize| (if o.feasible && cell_minimum(values, k) { "*" } else { " " }).to_string();
+            let g: Vec<f64> = o.graspability.iter().map(|&v| v as f64).collect();
+            Row {
+                optimal: report.optimal.contains(&o.order),
+                order: o.order.join(" "),
+                qualities: [
+                    (0..o.stability.len()).map(|k| (format!("{:.2}", o.stability[k]), mark(&o.stability, k))).collect(),
+                    (0..g.len()).map(|k| (o.graspability[k].to_string(), mark(&g, k))).collect(),
+                    (0..o.assemblability.len())
+                        .map(|k| (value(o.assemblability[k]), format!("{}{}", o.assemblability_case[k].map(|c| format!("({c})")).unwrap_or_default(), mark(&o.assemblability, k))))
+                        .collect(),
+                ],
+                tail: if o.feasible { format!("score {:.2}", o.score) } else { o.failure.clone().unwrap_or_default() },
+            }
+        })
+        .collect();
+    let headers = ["stability (rad)", "graspability", "assemblability (case)"];
+    // Widths of the values and suffixes of step k in quality q, then of each quality's column.
+    let steps = rows.iter().flat_map(|r| r.qualities.iter().map(|q| q.len())).max().unwrap_or(0);
+    let widths: Vec<Vec<(usize, usize)>> = (0..3)
+        .map(|q| {
+            (0..steps)
+                .map(|k| {
+                    let entries = rows.iter().filter_map(|r| r.qualities[q].get(k));
+                    entries.fold((0, 0), |(v, x), e| (v.max(e.0.chars().count()), x.max(e.1.chars().count())))
+                })
+                .collect()
+        })
+        .collect();
+    let cells: Vec<[String; 3]> = rows
+        .iter()
+        .map(|r| {
+            std::array::from_fn(|q| {
+                let entries: Vec<String> = r.qualities[q].iter().zip(&widths[q]).map(|((v, x), &(wv, wx))| format!("{v:>wv$}{x:<wx$}")).collect();
+                entries.join(" ")
+            })
+        })
+        .collect();
+    let count = |t: &str| t.chars().count();
+    let order_w = rows.iter().map(|r| count(&r.order)).chain([count("order")]).max().unwrap_or(0);
+    let column_w: [usize; 3] = std::array::from_fn(|q| cells.iter().map(|c| count(&c[q])).chain([count(headers[q])]).max().unwrap_or(0));
+    // `{:<w$}` pads by chars, as counted here.
+    let _ = writeln!(s, "  {:<order_w$} | {:<w0$} | {:<w1$} | {}", "order", headers[0], headers[1], headers[2], w0 = column_w[0], w1 = column_w[1]);
+    for (r, c) in rows.iter().zip(&cells) {
+        let _ = writeln!(
+            s,
+            "{} {:<order_w$} | {:<w0$} | {:<w1$} | {:<w2$}  {}",
+            if r.optimal { ">" } else { " " },
+            r.order,
+            c[0],
+            c[1],
+            c[2],
+            r.tail,
+            w0 = column_w[0],
+            w1 = column_w[1],
+            w2 = column_w[2]
+        );
     }
     if report.optimal.is_empty() {
         let _ = writeln!(s, "no feasible order");
