@@ -23,7 +23,7 @@ struct Common {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
-    /// Print nothing but errors (and the JSON document with --json).
+    /// Print nothing but errors (and, for commands with --json, the document).
     #[arg(long)]
     quiet: bool,
     /// Do not read or write the grasp cache.
@@ -155,9 +155,9 @@ enum Command {
         /// Print the kumitate.bench/1 document instead of the table.
         #[arg(long)]
         json: bool,
-        /// The folder of the seed scenes.
-        #[arg(long, default_value = "scenes")]
-        scenes: PathBuf,
+        /// The folder of the seed scenes (default: the bundled scenes/).
+        #[arg(long)]
+        scenes: Option<PathBuf>,
     },
 }
 
@@ -225,6 +225,11 @@ fn run_plan(scene: &std::path::Path, out: Option<PathBuf>, planner: &str, reacha
     Ok(if result.verified { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
 
+/// The bundled seed scenes: scenes/ beside robots/ in the source tree.
+fn bundled_scenes() -> PathBuf {
+    kumitate::scene::workspace::bundled_robot_toml().parent().and_then(|p| p.parent()).and_then(|p| p.parent()).map(|p| p.join("scenes")).unwrap_or_else(|| PathBuf::from("scenes"))
+}
+
 fn print_json(value: &impl serde::Serialize) {
     println!("{}", serde_json::to_string_pretty(value).unwrap_or_default());
 }
@@ -236,7 +241,14 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             let mujoco = kumitate::sim::mujoco_version();
             let egl = kumitate::sim::probe_offscreen();
             if json {
-                print_json(&serde_json::json!({ "schema": "kumitate.doctor/1", "ompl": ompl, "mujoco": mujoco, "egl_offscreen": egl }));
+                #[derive(serde::Serialize)]
+                struct Doctor<'a, E: serde::Serialize> {
+                    schema: &'static str,
+                    ompl: &'a str,
+                    mujoco: &'a str,
+                    egl_offscreen: &'a E,
+                }
+                print_json(&Doctor { schema: "kumitate.doctor/1", ompl: &ompl, mujoco: &mujoco, egl_offscreen: &egl });
             } else {
                 println!("OMPL    {ompl}");
                 println!("MuJoCo  {mujoco}");
@@ -319,7 +331,14 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         Command::Simulate { plan, render, json } => {
             let report = kumitate::pipeline::simulate(&plan, render)?;
             if json {
-                print_json(&report);
+                #[derive(serde::Serialize)]
+                struct Replay<'a> {
+                    schema: &'static str,
+                    plan: String,
+                    #[serde(flatten)]
+                    report: &'a kumitate::sim::execute::SimulationReport,
+                }
+                print_json(&Replay { schema: "kumitate.simulation/1", plan: plan.display().to_string(), report: &report });
             } else {
                 for v in &report.steps {
                     println!("{:<12} {:>7.2} mm {:>6.2} deg  slip {:>5.2} mm  {}", v.part, v.position_error_mm, v.orientation_error_deg, v.slip_mm, if v.success { "ok" } else { "FAILED" });
@@ -329,11 +348,11 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             Ok(if report.success { ExitCode::SUCCESS } else { ExitCode::from(1) })
         }
         Command::Demo { render, time_limit, common } => {
-            let scene = kumitate::scene::workspace::bundled_robot_toml().parent().and_then(|p| p.parent()).and_then(|p| p.parent()).map(|p| p.join("scenes/switch.toml")).unwrap_or_else(|| PathBuf::from("scenes/switch.toml"));
+            let scene = bundled_scenes().join("switch.toml");
             run_plan(&scene, None, "RRTConnect", false, render, time_limit, &common)
         }
         Command::Bench { json, scenes } => {
-            let report = kumitate::bench::run(&scenes)?;
+            let report = kumitate::bench::run(&scenes.unwrap_or_else(bundled_scenes))?;
             if json {
                 print_json(&report);
             } else {

@@ -451,3 +451,26 @@ fn the_cache_keeps_only_its_newest_entries() {
     left.sort();
     assert_eq!(left, ["grasps-2.json", "grasps-3.json", "grasps-4.json", "notes.txt"]);
 }
+
+#[test]
+fn a_damaged_cache_entry_is_planned_again() {
+    let dir = crate::common::scratch("grasp_cache_damaged");
+    let grasps = |dir: &Path| -> serde_json::Value {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_kumitate"))
+            .args(["grasps", "scenes/soma3.toml", "--part", "T", "--json"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .env("KUMITATE_CACHE", dir)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()["parts"][0]["grasps"].clone()
+    };
+    let fresh = grasps(&dir);
+    let entry = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).find(|p| p.extension().is_some_and(|e| e == "json")).expect("a cache entry");
+    // Zero quaternions: not rotations.
+    let original = std::fs::read_to_string(&entry).unwrap();
+    let damaged = original.replace("\"quat\":[", "\"quat\":[0.0,0.0,0.0,0.0],\"was\":[");
+    assert_ne!(damaged, original, "the entry's quaternions were found");
+    std::fs::write(&entry, damaged).unwrap();
+    assert_eq!(grasps(&dir), fresh, "the damaged entry was planned again, to the same grasps");
+}

@@ -40,6 +40,17 @@ struct CachedGrasp {
     quality: f64,
 }
 
+impl CachedGrasp {
+    /// Finite numbers, a unit quaternion, unit normals and a width the gripper
+    /// can hold: anything else is a damaged entry, planned again.
+    fn is_plausible(&self, gripper: &Gripper) -> bool {
+        let numbers = self.xyz.iter().chain(&self.quat).chain(self.contacts.iter().flatten()).chain(self.normals.iter().flatten());
+        let finite = numbers.chain([&self.width, &self.contact_offset, &self.friction_margin, &self.com_distance, &self.quality]).all(|v| v.is_finite());
+        let unit = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>().sqrt() - 1.0).abs() < 1e-6;
+        finite && unit(&self.quat) && self.normals.iter().all(|n| unit(n)) && self.width >= gripper.min_width - 1e-9 && self.width <= gripper.max_width() + 1e-9
+    }
+}
+
 /// The cache folder.
 pub fn cache_dir() -> Option<PathBuf> {
     if let Some(dir) = std::env::var_os("KUMITATE_CACHE") {
@@ -95,7 +106,7 @@ pub fn plan_cached(solid: &Solid, gripper: &Gripper, params: &GraspParams, use_c
 fn read(path: &PathBuf, key: &str, gripper: &Gripper) -> Option<GraspSet> {
     let text = std::fs::read_to_string(path).ok()?;
     let cached: CachedSet = serde_json::from_str(&text).ok()?;
-    if cached.version != CACHE_VERSION || cached.key != key {
+    if cached.version != CACHE_VERSION || cached.key != key || !cached.grasps.iter().all(|g| g.is_plausible(gripper)) {
         return None;
     }
     let v = |a: [f64; 3]| Vec3::new(a[0], a[1], a[2]);

@@ -384,10 +384,15 @@ fn plan_step(c: &Context, part: usize, arm: &Arm, grasp_id: usize, direction: &V
     let closed_value = (half_stroke - 0.5 * grasp.width).clamp(0.0, half_stroke);
 
     // The hand must also be free at the start pose: table and the other waiting parts.
+    let obstacle_names: Vec<&str> = waiting.iter().chain(placed).map(|&i| scene.parts[i].name.as_str()).collect();
     let waiting_solids: Vec<(&Solid, Pose)> = waiting.iter().chain(placed).map(|&i| (scene.parts[i].solid.as_ref(), if placed.contains(&i) { scene.parts[i].goal } else { scene.parts[i].start })).collect();
     let at_start = HandObstacles::new(Some(scene.table.height), &waiting_solids);
     if let Some(hit) = grasp_collision(grasp, &set.hands[grasp_id], &p.start, &at_start) {
-        return Err(format!("the hand collides at the start pose ({} hits {:?})", hit.hand_box, hit.obstacle));
+        let what = match hit.obstacle {
+            crate::grasp::collision::HandHit::Table => "the table".to_string(),
+            crate::grasp::collision::HandHit::Solid(k) => format!("part \"{}\"", obstacle_names.get(k).copied().unwrap_or("?")),
+        };
+        return Err(format!("the hand collides at the start pose ({} hits {what})", hit.hand_box));
     }
 
     let mut errors = Vec::new();

@@ -34,6 +34,10 @@ pub struct PlanReport {
     pub scene_file: String,
     /// The robot.toml used.
     pub robot_file: String,
+    /// The run's `--seed`, and its graspability mode ("geometric", the
+    /// paper's, or "reachable"): with the files above, what reproduces the plan.
+    pub seed: u64,
+    pub graspability: &'static str,
     pub sequence: super::sequence::SequenceReport,
     pub order: Vec<String>,
     pub steps: Vec<StepReport>,
@@ -214,6 +218,8 @@ pub fn plan_report(scene: &Scene, robot: &Robot, sequence: super::sequence::Sequ
         robot: robot.name.clone(),
         scene_file: scene.path.display().to_string(),
         robot_file: robot.path.display().to_string(),
+        seed: 0,
+        graspability: "geometric",
         sequence,
         order: plan.order.iter().map(|&i| scene.parts[i].name.clone()).collect(),
         steps,

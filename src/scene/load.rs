@@ -17,6 +17,9 @@ use std::sync::Arc;
 /// apart would otherwise allocate a grid of billions of cubes.
 const MAX_POLYCUBE_GRID: u128 = 1_000_000;
 
+/// Largest `planner.contact_tolerance`, m.
+const MAX_CONTACT_TOLERANCE: f64 = 0.010;
+
 /// Smallest and largest part (the longest side of its bounding box, m). A part
 /// outside these is a unit mistake, not a part: an error. (Within them, parts
 /// smaller than 2 mm or larger than 5 m only give a warning.)
@@ -245,7 +248,14 @@ impl Loader<'_> {
                 None => d.starting_offset,
             },
             contact_tolerance: match p.contact_tolerance {
-                Some(v) => self.length("planner.contact_tolerance", self.positive("planner.contact_tolerance", v)?)?,
+                Some(v) => {
+                    let t = self.length("planner.contact_tolerance", self.positive("planner.contact_tolerance", v)?)?;
+                    // Beyond this, parts a finger's width apart would count as touching.
+                    if t > MAX_CONTACT_TOLERANCE {
+                        return Err(self.err("planner.contact_tolerance", format!("{} mm is more than the {} mm that still separates touching from apart", t * 1e3, MAX_CONTACT_TOLERANCE * 1e3)));
+                    }
+                    t
+                }
                 None => d.contact_tolerance,
             },
             grasp_sample_density: p.grasp_sample_density.map(|v| self.sample_density(v)).transpose()?.unwrap_or(d.grasp_sample_density),

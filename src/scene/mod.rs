@@ -110,6 +110,7 @@ pub struct PlannerParams {
     /// Surface samples per cm^2 for antipodal grasp sampling (default 0.7).
     pub grasp_sample_density: f64,
     /// Largest angle of a supporting contact normal from vertical, radians (default 30 degrees).
+    #[serde(rename = "support_angle_rad")]
     pub support_angle: f64,
 }
 
