@@ -181,33 +181,27 @@ fn soma3_contact_graph() {
     assert_eq!(pairs.iter().filter(|p| p.other.is_some()).count(), 3);
 }
 
+/// A scene (mm, mesh files in `dir`) of a peg of `peg_segments` facets and
+/// corner radius `peg_radius` standing in a 5 mm-floored cup with a 10 mm
+/// hole of `cup_segments` facets.
+fn peg_in_cup_scene(dir: &std::path::Path, cup_segments: usize, peg_radius: f64, peg_segments: usize) -> kumitate::scene::Scene {
+    write_obj(dir, "cup.obj", &cup(10.0, 20.0, 5.0, 30.0, cup_segments));
+    write_obj(dir, "peg.obj", &cylinder(peg_radius, 0.0, 40.0, peg_segments));
+    let text = "schema = \"kumitate.scene/1\"\nname = \"round-peg\"\nunits = \"mm\"\n\
+        [[part]]\nname = \"cup\"\nmesh = \"cup.obj\"\ndensity = 2700.0\n\
+        [[part]]\nname = \"peg\"\nmesh = \"peg.obj\"\npose = { xyz = [0.0, 0.0, 5.0] }\ndensity = 7800.0\n";
+    let path = dir.join("round_peg.toml");
+    std::fs::write(&path, text).unwrap();
+    load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
 #[test]
 fn round_peg_scene_from_mesh_files() {
     // The same peg and hole as mesh files in a scene, in millimetres: loading
     // accepts the exact fit (no interpenetration) and the contact graph has the ring.
     let dir = scratch("round_peg_scene");
     let segments = 32;
-    write_obj(&dir, "cup.obj", &cup(10.0, 20.0, 5.0, 30.0, segments));
-    write_obj(&dir, "peg.obj", &cylinder(10.0, 0.0, 40.0, segments));
-    let text = r#"
-schema = "kumitate.scene/1"
-name = "round-peg"
-units = "mm"
-
-[[part]]
-name = "cup"
-mesh = "cup.obj"
-density = 2700.0
-
-[[part]]
-name = "peg"
-mesh = "peg.obj"
-pose = { xyz = [0.0, 0.0, 5.0], rpy = [0.0, 0.0, 0.0] }
-density = 7800.0
-"#;
-    let path = dir.join("round_peg.toml");
-    std::fs::write(&path, text).unwrap();
-    let scene = load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let scene = peg_in_cup_scene(&dir, segments, 10.0, segments);
     let graph = kumitate::scene::ContactGraph::build(&scene);
     let peg = graph.between(1, 0);
     assert_eq!(peg.iter().filter(|n| n.normal.z.abs() < 1e-9).count(), segments, "{}", describe(peg));
@@ -269,27 +263,7 @@ fn round_peg_of_24_facets_in_a_round_hole_of_32_facets_with_clearance() {
     // The same in a scene (mm, mesh files): the contact graph, with the scene's
     // contact tolerance, gives the planner the same normals and case h.
     let dir = scratch("round_peg_24_in_32");
-    write_obj(&dir, "cup.obj", &cup(10.0, 20.0, 5.0, 30.0, 32));
-    write_obj(&dir, "peg.obj", &cylinder(9.8, 0.0, 40.0, 24));
-    let text = r#"
-schema = "kumitate.scene/1"
-name = "round-peg-24-in-32"
-units = "mm"
-
-[[part]]
-name = "cup"
-mesh = "cup.obj"
-density = 2700.0
-
-[[part]]
-name = "peg"
-mesh = "peg.obj"
-pose = { xyz = [0.0, 0.0, 5.0], rpy = [0.0, 0.0, 0.0] }
-density = 7800.0
-"#;
-    let path = dir.join("round_peg.toml");
-    std::fs::write(&path, text).unwrap();
-    let scene = load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let scene = peg_in_cup_scene(&dir, 32, 9.8, 24);
     assert_eq!(scene.planner.contact_tolerance, TOLERANCE, "the default contact tolerance");
     let graph = kumitate::scene::ContactGraph::build(&scene);
     let (cup_i, peg_i) = (scene.part_index("cup").unwrap(), scene.part_index("peg").unwrap());
