@@ -34,11 +34,12 @@ pub struct PipelineOptions {
     pub time_limit: TimeLimit,
 }
 
-/// The camera of rendered frames: in front of the robot, looking back at it
-/// and the assembly from above.
+/// The camera of rendered frames: in front of the robot and 30 degrees to
+/// one side, looking down at the assembly, the waiting parts and the arms
+/// (oblique, so that the hand does not hide an insertion).
 pub fn default_camera(scene: &crate::scene::Scene) -> crate::sim::Camera {
     let a = scene.assembly.translation.vector;
-    crate::sim::Camera { lookat: [a.x - 0.05, a.y, a.z + 0.12], distance: 1.0, azimuth: 180.0, elevation: -32.0 }
+    crate::sim::Camera { lookat: [a.x - 0.10, a.y, a.z + 0.12], distance: 0.85, azimuth: 150.0, elevation: -30.0 }
 }
 
 /// How many times a plan is re-planned after a step fails in simulation.
