@@ -48,6 +48,23 @@ fn plan_on_soma3_writes_a_verified_plan_that_replays() {
     }
     assert_eq!(plan["simulation"]["success"], true, "{}", plan["simulation"]);
     assert_eq!(plan["simulation"]["grasp_model"], "friction");
+    // The rest of the document (docs/outputs.md).
+    assert_eq!(plan["order"], serde_json::json!(["T", "Tri", "Z"]), "the unique optimum is what the robot executes");
+    assert_eq!((plan["seed"].as_u64(), plan["graspability"].as_str()), (Some(0), Some("geometric")));
+    assert!(plan["fallbacks"].is_array());
+    assert_eq!(plan["trajectory"]["sample_rate_hz"], 100.0);
+    let rows = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap().lines().count() - 1;
+    let duration = plan["trajectory"]["duration_s"].as_f64().unwrap();
+    assert!((duration - (rows - 1) as f64 / 100.0).abs() < 1e-6, "duration {duration} s for {rows} samples");
+    for key in ["grasps", "sequence", "motion", "simulation"] {
+        assert!(plan["elapsed_ms"][key].as_f64().is_some_and(|v| v >= 0.0), "elapsed_ms.{key}");
+    }
+    assert!(plan["simulation"]["unstable_at_s"].is_null());
+    for v in array(&plan["simulation"], "steps") {
+        for key in ["part", "position_error_mm", "orientation_error_deg", "held", "slip_mm", "stable_after_release", "disturbed", "transfer_contacts", "success"] {
+            assert!(v.get(key).is_some(), "simulation step lacks {key}");
+        }
+    }
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     let names: Vec<&str> = plan["trajectory"]["joint_names"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
