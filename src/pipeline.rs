@@ -178,10 +178,9 @@ pub fn plan(scene_path: &Path, out: Option<&Path>, options: &PipelineOptions) ->
     // interrupted before it leaves no plan.json beside this run's files.
     write(dir, "trajectory.csv", report::plan::trajectory_csv(&robot, &trajectory).as_bytes())?;
     write(dir, "scene.xml", crate::sim::mjcf::write_mjcf(&scene, &robot, &motion.start).as_bytes())?;
-    let mut plan_doc = report::plan::plan_report(&scene, &robot, sequence_report, &motion, &trajectory, &spans, elapsed);
+    let run = report::plan::RunSettings { seed: options.seed, graspability: if options.reachable_graspability { "reachable" } else { "geometric" } };
+    let mut plan_doc = report::plan::plan_report(&scene, &robot, sequence_report, &motion, &trajectory, &spans, elapsed, run);
     plan_doc.simulation = serde_json::to_value(&simulation).ok();
-    plan_doc.seed = options.seed;
-    plan_doc.graspability = if options.reachable_graspability { "reachable" } else { "geometric" };
     plan_doc.scene_file = std::fs::canonicalize(scene_path).unwrap_or_else(|_| scene_path.to_path_buf()).display().to_string();
     plan_doc.robot_file = std::fs::canonicalize(&robot_path).unwrap_or_else(|_| robot_path.clone()).display().to_string();
     let json = serde_json::to_string_pretty(&plan_doc).map_err(|e| Error::Usage(format!("plan.json: {e}")))?;

@@ -24,6 +24,15 @@ fn line_speed(kind: SegmentKind) -> Option<f64> {
     }
 }
 
+/// The settings of a run that, with the scene and robot files, reproduce it.
+#[derive(Debug, Clone, Copy)]
+pub struct RunSettings {
+    /// `--seed`.
+    pub seed: u64,
+    /// "geometric" (the paper's graspability) or "reachable".
+    pub graspability: &'static str,
+}
+
 /// `kumitate.plan/1`.
 #[derive(Debug, Serialize)]
 pub struct PlanReport {
@@ -174,7 +183,7 @@ pub fn trajectory_csv(robot: &Robot, trajectory: &Trajectory) -> String {
 }
 
 /// Builds plan.json's document.
-pub fn plan_report(scene: &Scene, robot: &Robot, sequence: super::sequence::SequenceReport, plan: &MotionPlan, trajectory: &Trajectory, spans: &[Vec<(f64, f64)>], elapsed: ElapsedReport) -> PlanReport {
+pub fn plan_report(scene: &Scene, robot: &Robot, sequence: super::sequence::SequenceReport, plan: &MotionPlan, trajectory: &Trajectory, spans: &[Vec<(f64, f64)>], elapsed: ElapsedReport, run: RunSettings) -> PlanReport {
     let steps = plan
         .steps
         .iter()
@@ -218,8 +227,8 @@ pub fn plan_report(scene: &Scene, robot: &Robot, sequence: super::sequence::Sequ
         robot: robot.name.clone(),
         scene_file: scene.path.display().to_string(),
         robot_file: robot.path.display().to_string(),
-        seed: 0,
-        graspability: "geometric",
+        seed: run.seed,
+        graspability: run.graspability,
         sequence,
         order: plan.order.iter().map(|&i| scene.parts[i].name.clone()).collect(),
         steps,
