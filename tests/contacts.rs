@@ -227,17 +227,21 @@ fn round_peg_of_24_facets_in_a_round_hole_of_32_facets_with_clearance() {
     let polygon_area = 0.5 * 24.0 * peg_r * peg_r * (2.0 * std::f64::consts::PI / 24.0).sin();
     assert_rel(up[0].area, polygon_area, 1e-6, "floor contact: the peg's whole bottom");
 
-    // Facets touch when they face each other within 3 degrees. The peg's facet normals
-    // lie at 7.5 + 15 k deg, the hole's at 5.625 + 11.25 m: in every 45 deg the peg's
-    // facets at 7.5 and 37.5 face the hole's at 5.625 and 39.375 (1.875 deg apart), and
-    // the one at 22.5 is 5.625 deg from its nearest hole facets and touches nothing.
-    // So 16 radial normals, each the bisector of its pair, pointing at the axis.
-    let expected: Vec<f64> = (0..8).flat_map(|k| [6.5625 + 45.0 * k as f64, 38.4375 + 45.0 * k as f64]).collect();
-    assert_eq!(radial.len(), expected.len(), "a ring of radial normals: {}", describe(&found));
-    assert_eq!(found.len(), expected.len() + 1, "nothing else: {}", describe(&found));
-    for degrees in &expected {
-        let a = degrees.to_radians();
-        let n = find(&found, -Vec3::new(a.cos(), a.sin(), 0.0)).unwrap_or_else(|| panic!("no radial normal at {degrees} deg: {}", describe(&found)));
+    // Facets touch where they face each other (within 20 degrees) and are within the
+    // tolerance: the peg's facets (normals at 7.5 + 15 k deg) each overlap two or three
+    // of the hole's (5.625 + 11.25 m deg), all 0.16 to 0.3 mm away, so every peg facet
+    // touches; each pair gives its bisector, pointing at the axis.
+    assert_eq!(found.len(), radial.len() + 1, "nothing but the floor and the wall: {}", describe(&found));
+    for k in 0..24 {
+        let a = (7.5 + 15.0 * k as f64).to_radians();
+        let facing = -Vec3::new(a.cos(), a.sin(), 0.0);
+        assert!(radial.iter().any(|n| n.normal.dot(&facing) > (8f64).to_radians().cos()), "peg facet {k} touches the wall: {}", describe(&found));
+    }
+    let mut angles: Vec<f64> = radial.iter().map(|n| (-n.normal.y).atan2(-n.normal.x).rem_euclid(std::f64::consts::TAU)).collect();
+    angles.sort_by(f64::total_cmp);
+    let widest_gap = angles.windows(2).map(|w| w[1] - w[0]).chain([angles[0] + std::f64::consts::TAU - angles[angles.len() - 1]]).fold(0.0, f64::max);
+    assert!(widest_gap < (20f64).to_radians(), "the ring closes: widest gap {} deg", widest_gap.to_degrees());
+    for n in &radial {
         assert!(n.area > 0.0);
         for p in &n.points {
             let r = p.x.hypot(p.y);
@@ -245,7 +249,7 @@ fn round_peg_of_24_facets_in_a_round_hole_of_32_facets_with_clearance() {
             assert!(p.z >= floor - 1e-12 && p.z <= height + 1e-12, "contact point at z {}", p.z);
         }
     }
-    // The ring surrounds the axis (its widest gap is 31.9 deg), so with the floor this is
+    // The ring surrounds the axis, so with the floor this is
     // the paper's case h: a peg in a blind hole, n_o straight out of it.
     let all: Vec<Vec3> = found.iter().map(|n| n.normal).collect();
     let class = classify(&all);
@@ -268,9 +272,10 @@ fn round_peg_of_24_facets_in_a_round_hole_of_32_facets_with_clearance() {
     let graph = kumitate::scene::ContactGraph::build(&scene);
     let (cup_i, peg_i) = (scene.part_index("cup").unwrap(), scene.part_index("peg").unwrap());
     let peg_normals = graph.between(peg_i, cup_i);
-    assert_eq!(peg_normals.iter().filter(|n| n.normal.z.abs() < 1e-9).count(), 16, "{}", describe(peg_normals));
+    let wall = peg_normals.iter().filter(|n| n.normal.z.abs() < 1e-9).count();
+    assert!(wall >= 24, "every peg facet touches the wall: {}", describe(peg_normals));
     assert_eq!(peg_normals.iter().filter(|n| n.normal.z > 0.999).count(), 1, "{}", describe(peg_normals));
-    assert_eq!(peg_normals.len(), 17);
+    assert_eq!(peg_normals.len(), wall + 1);
     assert!(graph.with_table(peg_i).is_empty());
     let normals: Vec<Vec3> = graph.with_table(peg_i).iter().chain(peg_normals).map(|n| n.normal).collect();
     let class = classify(&normals);

@@ -1,17 +1,23 @@
-//! Contacts in the assembled pose, from the meshes themselves: two triangles
-//! touch when they face each other (normals antiparallel within
-//! [`CONTACT_ANGLE_TOLERANCE`]), lie within the contact tolerance of each other,
-//! and overlap with positive area. Edges and corners that merely meet give no
-//! area and so no contact. Curved surfaces give one patch per facet pair, so a
-//! round peg in a round hole yields a ring of radial normals.
+//! Contacts in the assembled pose, from the meshes themselves, by surface
+//! proximity: where two roughly facing triangles (normals antiparallel within
+//! [`CONTACT_ANGLE_TOLERANCE`]) overlap and their surfaces are at most the
+//! contact tolerance apart, that region (clipped to the band of the
+//! tolerance, so a facet tilted against its neighbour counts only where it is
+//! close) is a contact patch with its area. Edges and corners that merely meet
+//! give no area and so no contact. Curved surfaces give one patch per facet
+//! pair, so a round peg in a round hole yields a ring of radial normals,
+//! however the two tessellations are turned against each other.
 
 use super::mesh::TriangleMesh;
 use crate::math::{any_perpendicular, Point3, Vec3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
+use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 
 /// Largest angle (radians) between a face normal and the reversed normal of the
-/// face it rests on for the two to count as touching: 3 degrees.
-pub const CONTACT_ANGLE_TOLERANCE: f64 = 3.0 * std::f64::consts::PI / 180.0;
+/// face it rests on for the two to count as facing: 20 degrees, more than half
+/// the facet angle of any curve tessellated with 9 or more sides (CAD exports
+/// have 16 to 64); only the region within the tolerance band counts.
+pub const CONTACT_ANGLE_TOLERANCE: f64 = 20.0 * std::f64::consts::PI / 180.0;
 
 /// Patches whose normals lie within this angle (radians) are one distinct
 /// contact normal: 2 degrees, finer than any tessellation we expect of a curve.
@@ -47,7 +53,15 @@ pub fn mesh_contacts(part: &TriangleMesh, obstacle: &TriangleMesh, tolerance: f6
     if !part.aabb().loosened(tolerance).intersects(&obstacle.aabb()) {
         return Vec::new();
     }
-    let obstacle_boxes: Vec<Aabb> = (0..obstacle.triangles.len()).map(|t| triangle_box(obstacle, t)).collect();
+    // Broad phase: a BVH over the obstacle's triangles near the part.
+    let near_part = part.aabb().loosened(2.0 * tolerance);
+    let obstacle_boxes: Vec<(usize, Aabb)> = (0..obstacle.triangles.len()).map(|t| (t, triangle_box(obstacle, t))).filter(|(_, b)| b.intersects(&near_part)).collect();
+    if obstacle_boxes.is_empty() {
+        return Vec::new();
+    }
+    let near_obstacle = obstacle_boxes.iter().map(|b| b.1).reduce(|a, b| a.merged(&b)).unwrap_or(near_part);
+    // parry's BVH wants leaf ids 0..n: ids here are positions in `obstacle_boxes`.
+    let bvh = Bvh::from_iter(BvhBuildStrategy::Binned, obstacle_boxes.iter().map(|b| b.1).enumerate());
     let mut patches = Vec::new();
     for a in 0..part.triangles.len() {
         let na = part.area_normal(a);
@@ -56,10 +70,12 @@ pub fn mesh_contacts(part: &TriangleMesh, obstacle: &TriangleMesh, tolerance: f6
         }
         let na = na.normalize();
         let box_a = triangle_box(part, a);
-        for (b, box_b) in obstacle_boxes.iter().enumerate() {
-            if !box_a.intersects(box_b) {
-                continue;
-            }
+        if !box_a.intersects(&near_obstacle) {
+            continue;
+        }
+        let mut candidates: Vec<usize> = bvh.intersect_aabb(&box_a).map(|k| obstacle_boxes[k as usize].0).collect();
+        candidates.sort_unstable(); // deterministic patch order
+        for b in candidates {
             let nb = obstacle.area_normal(b);
             if nb.norm() == 0.0 {
                 continue;
@@ -77,8 +93,8 @@ pub fn mesh_contacts(part: &TriangleMesh, obstacle: &TriangleMesh, tolerance: f6
 }
 
 /// The overlap of part triangle `ta` (normal `na`) and obstacle triangle `tb`
-/// (normal `nb`), measured in `tb`'s plane, when the gap along `nb` at every
-/// overlap corner is within `tolerance`.
+/// (normal `nb`), measured in `tb`'s plane, clipped to where the gap along `nb`
+/// between the two planes is within `tolerance` either way.
 fn facing_overlap(ta: &[Point3; 3], na: &Vec3, tb: &[Point3; 3], nb: &Vec3, tolerance: f64) -> Option<ContactPatch> {
     let u = any_perpendicular(nb);
     let v = nb.cross(&u);
@@ -91,22 +107,40 @@ fn facing_overlap(ta: &[Point3; 3], na: &Vec3, tb: &[Point3; 3], nb: &Vec3, tole
     if overlap.len() < 3 {
         return None;
     }
-    let area = polygon_area(&overlap);
+    // The gap at a point q of tb's plane, the distance along nb to ta's plane, is
+    // affine in q: gap(q) = g0 + gu q_u + gv q_v. Keep -tolerance <= gap <= tolerance.
+    let denom = na.dot(nb);
+    let gap = |q: [f64; 2]| (ta[0] - (origin + u * q[0] + v * q[1])).dot(na) / denom;
+    let g0 = gap([0.0, 0.0]);
+    let (gu, gv) = (gap([1.0, 0.0]) - g0, gap([0.0, 1.0]) - g0);
+    let below = clip_affine(&overlap, |q| tolerance - (g0 + gu * q[0] + gv * q[1]));
+    let band = clip_affine(&below, |q| tolerance + (g0 + gu * q[0] + gv * q[1]));
+    if band.len() < 3 {
+        return None;
+    }
+    let area = polygon_area(&band);
     if area <= 1e-6 * tolerance * tolerance {
         return None;
     }
-    // Gap at each overlap corner: distance along nb from tb's plane to ta's plane.
-    let denom = na.dot(nb);
-    let mut polygon = Vec::with_capacity(overlap.len());
-    for q in &overlap {
-        let p = origin + u * q[0] + v * q[1];
-        let gap = (ta[0] - p).dot(na) / denom;
-        if gap.abs() > tolerance {
-            return None;
-        }
-        polygon.push(p);
-    }
+    let polygon = band.iter().map(|q| origin + u * q[0] + v * q[1]).collect();
     Some(ContactPatch { normal: (nb - na).normalize(), area, polygon })
+}
+
+/// Clips a convex polygon to the half-plane where the affine `keep` is >= 0.
+fn clip_affine(polygon: &[[f64; 2]], keep: impl Fn([f64; 2]) -> f64) -> Vec<[f64; 2]> {
+    let mut out = Vec::with_capacity(polygon.len() + 1);
+    for j in 0..polygon.len() {
+        let (p, q) = (polygon[j], polygon[(j + 1) % polygon.len()]);
+        let (sp, sq) = (keep(p), keep(q));
+        if sp >= 0.0 {
+            out.push(p);
+        }
+        if (sp >= 0.0) != (sq >= 0.0) {
+            let t = sp / (sp - sq);
+            out.push([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
+        }
+    }
+    out
 }
 
 /// Sutherland-Hodgman clipping of a convex polygon by a convex, counter-clockwise one.
@@ -117,19 +151,7 @@ fn clip_convex(subject: &[[f64; 2]], clip: &[[f64; 2]]) -> Vec<[f64; 2]> {
             break;
         }
         let (a, b) = (clip[i], clip[(i + 1) % clip.len()]);
-        let side = |p: &[f64; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
-        let input = std::mem::take(&mut output);
-        for j in 0..input.len() {
-            let (p, q) = (input[j], input[(j + 1) % input.len()]);
-            let (sp, sq) = (side(&p), side(&q));
-            if sp >= 0.0 {
-                output.push(p);
-            }
-            if (sp >= 0.0) != (sq >= 0.0) {
-                let t = sp / (sp - sq);
-                output.push([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
-            }
-        }
+        output = clip_affine(&output, |p| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]));
     }
     output
 }

@@ -9,6 +9,7 @@ pub mod mass;
 pub mod mesh;
 pub mod orthogonal;
 pub mod planar;
+pub mod proximity;
 pub mod self_intersection;
 pub mod solid;
 pub mod sweep;

@@ -1,13 +1,18 @@
-//! Swept-volume checks for straight translations, on convex pieces.
+//! Swept-volume checks for straight translations.
 //!
-//! The signed distance between two convex shapes, one translating along a line,
-//! is a convex function of the travelled distance (it is the signed distance
-//! from a moving point to their Minkowski difference). So its minimum over the
-//! path is found exactly by golden-section search, and "touching" is simply a
-//! minimum of at least -tolerance: a part may slide along a face it rests on.
+//! Between two orthogonal solids the check runs on their exact boxes: the
+//! signed distance between two convex shapes, one translating along a line, is
+//! a convex function of the travelled distance (the signed distance from a
+//! moving point to their Minkowski difference), so its minimum over the path is
+//! found exactly by golden-section search.
+//!
+//! Any other pair is checked on the triangle meshes themselves (convex pieces
+//! would fill holes): see [`mesh_sweep`]. In both, "touching" is a penetration of
+//! at most the tolerance, so a part may slide along a face it rests on.
 
-use super::solid::{ConvexPiece, Solid};
-use crate::math::{Pose, Vec3};
+use super::proximity::{crossings, depth_inside};
+use super::solid::{ConvexPiece, Decomposition, Solid};
+use crate::math::{Point3, Pose, Vec3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::query;
 
@@ -65,6 +70,13 @@ pub fn sweep(
         if !swept_box.intersects(&solid.world_aabb(pose)) {
             continue;
         }
+        let exact_boxes = part.decomposition == Decomposition::ExactBoxes && solid.decomposition == Decomposition::ExactBoxes;
+        if !exact_boxes {
+            if let Some((depth, at)) = mesh_sweep(part, goal, direction, length, solid, pose, tolerance) {
+                consider(SweepHit { obstacle: Obstacle::Solid(index), depth, at });
+            }
+            continue;
+        }
         for mine in &part.pieces {
             let mine_box = mine.aabb.transform_by(goal).merged(&mine.aabb.transform_by(&end)).loosened(tolerance);
             for theirs in &solid.pieces {
@@ -80,6 +92,128 @@ pub fn sweep(
         }
     }
     worst
+}
+
+/// The deepest penetration (depth, distance along the path) beyond `tolerance`
+/// of `part` translated from `start` along `direction` for `length` into the
+/// fixed `obstacle`, on their meshes.
+///
+/// Points of each surface (vertices, and a lattice on every triangle with at
+/// most [`sample_spacing`] between neighbours) travel along straight lines
+/// relative to the other solid: the part's forwards, the obstacle's backwards.
+/// Each line is cut where it crosses the other's surface; on every piece that
+/// lies inside, the depth (distance to the surface, 1-Lipschitz along the line)
+/// is bounded by branch and bound to 2 % of the tolerance. A penetration is
+/// found when some point of either surface goes deeper than the tolerance, so
+/// an overlap is missed only where both solids' features that cause it are
+/// narrower than the sample spacing.
+pub fn mesh_sweep(part: &Solid, start: &Pose, direction: &Vec3, length: f64, obstacle: &Solid, obstacle_pose: &Pose, tolerance: f64) -> Option<(f64, f64)> {
+    let forwards = points_through(part, start, direction, length, obstacle, obstacle_pose, tolerance);
+    let backwards = points_through(obstacle, obstacle_pose, &-direction, length, part, start, tolerance);
+    match (forwards, backwards) {
+        (Some(a), Some(b)) => Some(if a.0 >= b.0 { a } else { b }),
+        (a, b) => a.or(b),
+    }
+}
+
+/// Sample spacing on a surface for the mesh sweep: the tolerance, but at least
+/// 1/400 of the solid's largest extent (bounds the work on large parts).
+pub fn sample_spacing(solid: &Solid, tolerance: f64) -> f64 {
+    tolerance.max(solid.aabb.extents().max() / 400.0)
+}
+
+/// The deepest point of `moving`'s surface (at `start`, translated along
+/// `direction` up to `length`) inside `fixed`, when deeper than `tolerance`.
+fn points_through(moving: &Solid, start: &Pose, direction: &Vec3, length: f64, fixed: &Solid, fixed_pose: &Pose, tolerance: f64) -> Option<(f64, f64)> {
+    // Everything in the fixed solid's frame.
+    let to_fixed = fixed_pose.inv_mul(start);
+    let d = fixed_pose.rotation.inverse() * direction;
+    let reach = fixed.aabb.loosened(tolerance);
+    let spacing = sample_spacing(moving, tolerance);
+    let resolution = 0.02 * tolerance;
+    let mesh = &moving.surface;
+    let mut deepest: Option<(f64, f64)> = None;
+    let mut floor = tolerance;
+    for t in 0..mesh.triangles.len() {
+        let corners = mesh.corners(t).map(|p| to_fixed * p);
+        let swept = Aabb::from_points(corners.iter().copied().chain(corners.iter().map(|p| p + d * length))).loosened(tolerance);
+        if !swept.intersects(&reach) || fixed.query_mesh.bvh().intersect_aabb(&swept).next().is_none() {
+            continue;
+        }
+        for p in triangle_samples(&corners, spacing) {
+            let depth_at = |s: f64| depth_inside(fixed, &(p + d * s));
+            let mut cuts = vec![0.0];
+            cuts.extend(crossings(fixed, &p, &d, length).into_iter().filter(|&s| s > 0.0 && s < length));
+            cuts.push(length);
+            for w in cuts.windows(2) {
+                let (a, b) = (w[0], w[1]);
+                // Between two crossings the point is wholly inside or outside.
+                if b - a <= 2.0 * floor && a > 0.0 && b < length {
+                    continue; // both ends on the surface: no point deeper than half the chord
+                }
+                let (fa, fb) = (depth_at(a), depth_at(b));
+                if fa == 0.0 && fb == 0.0 && depth_at(0.5 * (a + b)) == 0.0 {
+                    continue;
+                }
+                if let Some(found) = deepest_on(&depth_at, a, fa, b, fb, floor, resolution) {
+                    floor = found.0;
+                    deepest = Some(found);
+                }
+            }
+        }
+    }
+    deepest
+}
+
+/// The largest value above `floor` of a 1-Lipschitz function on [a, b], given
+/// its ends, by branch and bound (intervals shorter than `resolution` are not
+/// split): (value, where).
+fn deepest_on(f: &dyn Fn(f64) -> f64, a: f64, fa: f64, b: f64, fb: f64, floor: f64, resolution: f64) -> Option<(f64, f64)> {
+    let mut best: Option<(f64, f64)> = None;
+    let mut level = floor;
+    for (v, s) in [(fa, a), (fb, b)] {
+        if v > level {
+            level = v;
+            best = Some((v, s));
+        }
+    }
+    let mut stack = vec![(a, fa, b, fb)];
+    while let Some((a, fa, b, fb)) = stack.pop() {
+        if 0.5 * (fa + fb + (b - a)) <= level || b - a < resolution {
+            continue;
+        }
+        let m = 0.5 * (a + b);
+        let fm = f(m);
+        if fm > level {
+            level = fm;
+            best = Some((fm, m));
+        }
+        stack.push((a, fa, m, fm));
+        stack.push((m, fm, b, fb));
+    }
+    best
+}
+
+/// Points on a triangle such that every point of it lies within `spacing` of
+/// one: its corners and the midpoints made by splitting it at its longest edge
+/// until no edge is longer than `spacing`. Slivers get few points, unlike a
+/// lattice over the corners.
+pub fn triangle_samples(corners: &[Point3; 3], spacing: f64) -> Vec<Point3> {
+    let mut points = corners.to_vec();
+    let mut stack = vec![*corners];
+    while let Some([a, b, c]) = stack.pop() {
+        let edges = [((b - a).norm(), 0), ((c - b).norm(), 1), ((a - c).norm(), 2)];
+        let (longest, k) = edges.into_iter().fold((0.0, 0), |m, e| if e.0 > m.0 { e } else { m });
+        if longest <= spacing || points.len() > 1_000_000 {
+            continue;
+        }
+        let [p, q, r] = [[a, b, c], [b, c, a], [c, a, b]][k];
+        let m = Point3::from((p.coords + q.coords) * 0.5);
+        points.push(m);
+        stack.push([p, m, r]);
+        stack.push([m, q, r]);
+    }
+    points
 }
 
 /// Golden-section minimum of the signed distance between `piece` (of a part at

@@ -1,10 +1,12 @@
 //! Does the hand at a grasp collide with the table or with placed parts? A broad
 //! phase on bounding boxes, then parry's narrow phase on the hand's boxes
-//! against the obstacles' convex pieces.
+//! against the obstacles' exact geometry: the boxes of an orthogonal solid, the
+//! triangle mesh (as a solid) of any other part.
 
 use super::gripper::HandBox;
 use super::Grasp;
-use crate::geometry::Solid;
+use crate::geometry::proximity::intersects_convex;
+use crate::geometry::{Decomposition, Solid};
 use crate::math::{Point3, Pose};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::query;
@@ -34,32 +36,46 @@ struct Piece {
     aabb: Aabb,
 }
 
-struct Item {
+/// An obstacle's exact geometry.
+enum Exact<'a> {
+    /// The exact boxes of an orthogonal solid.
+    Boxes(Vec<Piece>),
+    /// Any other solid: its mesh, at a world pose.
+    Mesh(&'a Solid, Pose),
+}
+
+struct Item<'a> {
     aabb: Aabb,
-    pieces: Vec<Piece>,
+    exact: Exact<'a>,
 }
 
 /// A fixed set of obstacles, world frame, prepared for many hand queries.
-pub struct Obstacles {
+pub struct Obstacles<'a> {
     table_height: Option<f64>,
-    items: Vec<Item>,
+    items: Vec<Item<'a>>,
 }
 
-impl Obstacles {
+impl<'a> Obstacles<'a> {
     /// The table plane z = `table_height` (if any) and solids at world poses.
-    pub fn new(table_height: Option<f64>, solids: &[(&Solid, Pose)]) -> Obstacles {
+    pub fn new(table_height: Option<f64>, solids: &[(&'a Solid, Pose)]) -> Obstacles<'a> {
         let items = solids
             .iter()
-            .map(|(solid, pose)| Item {
-                aabb: solid.world_aabb(pose),
-                pieces: solid
-                    .pieces
-                    .iter()
-                    .map(|p| {
-                        let world = pose * p.local;
-                        Piece { aabb: p.shape.compute_aabb(&world), pose: world, shape: p.shape.clone() }
-                    })
-                    .collect(),
+            .map(|&(solid, pose)| Item {
+                aabb: solid.world_aabb(&pose),
+                exact: if solid.decomposition == Decomposition::ExactBoxes {
+                    Exact::Boxes(
+                        solid
+                            .pieces
+                            .iter()
+                            .map(|p| {
+                                let world = pose * p.local;
+                                Piece { aabb: p.shape.compute_aabb(&world), pose: world, shape: p.shape.clone() }
+                            })
+                            .collect(),
+                    )
+                } else {
+                    Exact::Mesh(solid, pose)
+                },
             })
             .collect();
         Obstacles { table_height, items }
@@ -112,10 +128,15 @@ pub fn hand_collision(hand: &HandShape, tcp_world: &Pose, obstacles: &Obstacles)
             if !box_aabb.intersects(&item.aabb) {
                 continue;
             }
-            for piece in item.pieces.iter().filter(|p| p.aabb.intersects(&box_aabb)) {
-                if query::intersection_test(&pose, cuboid, &piece.pose, piece.shape.as_ref()).unwrap_or(true) {
-                    return Some(HandCollision { hand_box: name, obstacle: HandHit::Solid(index) });
-                }
+            let hit = match &item.exact {
+                Exact::Boxes(pieces) => pieces
+                    .iter()
+                    .filter(|p| p.aabb.intersects(&box_aabb))
+                    .any(|piece| query::intersection_test(&pose, cuboid, &piece.pose, piece.shape.as_ref()).unwrap_or(true)),
+                Exact::Mesh(solid, solid_pose) => intersects_convex(solid, solid_pose, cuboid, &pose),
+            };
+            if hit {
+                return Some(HandCollision { hand_box: name, obstacle: HandHit::Solid(index) });
             }
         }
     }

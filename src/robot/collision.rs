@@ -1,30 +1,38 @@
 //! Collision checks of a robot configuration: self-collision (links connected
 //! by at most one joint, through fixed joints, and listed pairs are skipped),
-//! the robot against its environment (the table and parts as compounds of
-//! convex pieces), and objects attached to a link (a part held by the hand).
+//! the robot against its environment (the table, and parts by their exact
+//! geometry: the boxes of an orthogonal solid, the triangle mesh of any other),
+//! and objects attached to a link (a part held by the hand).
 //! A bounding-box broad phase precedes parry's narrow phase; the first
 //! colliding pair is reported by name.
 
 use super::model::{JointKind, KinematicModel};
-use crate::geometry::Solid;
+use crate::geometry::proximity::{intersects_convex, solids_intersect};
+use crate::geometry::{Decomposition, Solid};
 use crate::math::{Point3, Pose};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::query;
 use parry3d_f64::shape::{Cuboid, SharedShape};
 use std::sync::Arc;
 
-/// A named rigid obstacle made of convex pieces, at a world pose.
+/// A named rigid obstacle at a world pose: convex pieces that are exact (the
+/// table slab, the boxes of an orthogonal solid), or a solid's mesh.
 #[derive(Clone)]
 pub struct Obstacle {
     /// Name used in reports ("table", a part name).
     pub name: String,
     pieces: Vec<(Pose, SharedShape, Aabb)>,
+    /// A solid that is not an orthogonal solid, queried on its mesh (then `pieces` is empty).
+    mesh: Option<(Arc<Solid>, Pose)>,
     aabb: Aabb,
 }
 
 impl Obstacle {
-    /// A solid (its convex pieces) at `pose`.
-    pub fn solid(name: &str, solid: &Solid, pose: &Pose) -> Obstacle {
+    /// A solid at `pose`, by its exact geometry.
+    pub fn solid(name: &str, solid: &Arc<Solid>, pose: &Pose) -> Obstacle {
+        if solid.decomposition != Decomposition::ExactBoxes {
+            return Obstacle { name: name.to_string(), pieces: Vec::new(), mesh: Some((solid.clone(), *pose)), aabb: solid.world_aabb(pose) };
+        }
         let pieces: Vec<(Pose, SharedShape, Aabb)> = solid
             .pieces
             .iter()
@@ -34,7 +42,30 @@ impl Obstacle {
             })
             .collect();
         let aabb = pieces.iter().map(|p| p.2).reduce(|a, b| a.merged(&b)).unwrap_or_else(|| Aabb::new(Point3::origin(), Point3::origin()));
-        Obstacle { name: name.to_string(), pieces, aabb }
+        Obstacle { name: name.to_string(), pieces, mesh: None, aabb }
+    }
+
+    /// Whether the convex `shape` at world `pose` (bounding box `aabb`) overlaps this obstacle.
+    fn hits_convex(&self, pose: &Pose, shape: &SharedShape, aabb: &Aabb) -> bool {
+        if !aabb.intersects(&self.aabb) {
+            return false;
+        }
+        match &self.mesh {
+            Some((solid, at)) => intersects_convex(solid, at, shape.as_ref(), pose),
+            None => self.pieces.iter().any(|(pb, sb, bb)| aabb.intersects(bb) && query::intersection_test(pose, shape.as_ref(), pb, sb.as_ref()).unwrap_or(true)),
+        }
+    }
+
+    /// Whether two obstacles overlap (touching counts).
+    fn hits(&self, other: &Obstacle) -> bool {
+        if !self.aabb.intersects(&other.aabb) {
+            return false;
+        }
+        match (&self.mesh, &other.mesh) {
+            (Some((a, pa)), Some((b, pb))) => solids_intersect(a, pa, b, pb),
+            (Some(_), None) => other.pieces.iter().any(|(p, s, bb)| self.hits_convex(p, s, bb)),
+            (None, _) => self.pieces.iter().any(|(p, s, bb)| other.hits_convex(p, s, bb)),
+        }
     }
 
     /// The table top as a 5 cm thick slab under z = `height`, `size` (x, y) centred at `center`.
@@ -48,7 +79,7 @@ impl Obstacle {
         let pose = frame * Pose::translation(center[0], center[1], height - 0.025);
         let shape = SharedShape::new(Cuboid::new(half));
         let aabb = shape.compute_aabb(&pose);
-        Obstacle { name: "table".into(), pieces: vec![(pose, shape, aabb)], aabb }
+        Obstacle { name: "table".into(), pieces: vec![(pose, shape, aabb)], mesh: None, aabb }
     }
 }
 
@@ -88,10 +119,6 @@ pub struct RobotCollision {
     /// Link pairs checked for self-collision.
     pub self_pairs: Vec<(usize, usize)>,
     links_with_shapes: Vec<usize>,
-}
-
-fn obstacle_view(o: &Obstacle) -> Vec<(Pose, &SharedShape, Aabb)> {
-    o.pieces.iter().map(|(p, s, bb)| (*p, s, *bb)).collect()
 }
 
 impl RobotCollision {
@@ -159,10 +186,10 @@ impl RobotCollision {
                 return Some(CollisionPair { a: name(a), b: name(b) });
             }
         }
+        let link_hits = |l: usize, o: &Obstacle| world[l].iter().any(|(p, s, bb)| o.hits_convex(p, s, bb));
         for o in obstacles {
-            let view = obstacle_view(o);
             for &l in &self.links_with_shapes {
-                if world[l].iter().any(|w| w.2.intersects(&o.aabb)) && hit(&world[l], &view) {
+                if link_hits(l, o) {
                     return Some(CollisionPair { a: name(l), b: o.name.clone() });
                 }
             }
@@ -170,9 +197,8 @@ impl RobotCollision {
         for object in attached {
             let pose = link_poses[object.link] * object.pose_in_link;
             let held = Obstacle::solid(&object.name, &object.solid, &pose);
-            let view = obstacle_view(&held);
             for o in obstacles {
-                if held.aabb.intersects(&o.aabb) && hit(&view, &obstacle_view(o)) {
+                if held.hits(o) {
                     return Some(CollisionPair { a: object.name.clone(), b: o.name.clone() });
                 }
             }
@@ -180,7 +206,7 @@ impl RobotCollision {
                 if object.allowed_links.contains(&l) || l == object.link {
                     continue;
                 }
-                if hit(&world[l], &view) {
+                if link_hits(l, &held) {
                     return Some(CollisionPair { a: object.name.clone(), b: name(l) });
                 }
             }

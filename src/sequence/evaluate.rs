@@ -172,9 +172,6 @@ impl Evaluator<'_> {
         let normals = distinct_normals(&normals);
         let class = classify(&normals);
         eval.case = Some(class.case);
-        if class.case == Case::I || class.candidates.is_empty() {
-            return eval.failed("assemblability", format!("no free direction: the {} contact normals block every translation (case {})", normals.len(), class.case.letter()));
-        }
         let offset = scene.planner.starting_offset;
         let tolerance = scene.planner.contact_tolerance;
         let clear = |d: &Vec3| sweep(&part.solid, &part.goal, d, offset, &obstacle_solids, Some(scene.table.height), tolerance);
@@ -183,7 +180,7 @@ impl Evaluator<'_> {
         for d in &class.candidates {
             match clear(d) {
                 None => {
-                    chosen = Some(*d);
+                    chosen = Some((*d, class.case));
                     break;
                 }
                 Some(hit) => {
@@ -191,18 +188,26 @@ impl Evaluator<'_> {
                 }
             }
         }
-        if chosen.is_none() && self.options.repair_directions {
-            chosen = repair_directions(&normals).into_iter().find(|d| clear(d).is_none());
+        if chosen.is_none() {
+            chosen = self.near_contact_direction(&normals, &class.candidates, &clear);
         }
-        let value = |d: &Vec3| match self.options.assemblability {
-            AssemblabilityMode::Paper => class.case.value(),
-            AssemblabilityMode::Clearance => 1.0 + clearance_angle(d, &normals).to_degrees(),
+        if chosen.is_none() && self.options.repair_directions {
+            chosen = repair_directions(&normals).into_iter().find(|d| clear(d).is_none()).map(|d| (d, class.case));
+        }
+        let value = |d: &Vec3, case: Case, normals: &[Vec3]| match self.options.assemblability {
+            AssemblabilityMode::Paper => case.value(),
+            AssemblabilityMode::Clearance => 1.0 + clearance_angle(d, normals).to_degrees(),
         };
         match chosen {
-            Some(d) => {
+            Some((d, case)) => {
+                let kept = constraining(&normals, &d);
+                eval.case = Some(case);
                 eval.direction = d;
-                eval.assemblability = value(&d);
+                eval.assemblability = value(&d, case, &kept);
                 eval
+            }
+            None if class.case == Case::I || class.candidates.is_empty() => {
+                eval.failed("assemblability", format!("no free direction: the {} contact normals block every translation (case {})", normals.len(), class.case.letter()))
             }
             None => {
                 let (d, hit) = first_hit.unwrap_or((class.candidates[0], crate::geometry::sweep::SweepHit { obstacle: Obstacle::Table, depth: 0.0, at: 0.0 }));
@@ -223,6 +228,37 @@ impl Evaluator<'_> {
         }
     }
 
+    /// Near-contacts: surfaces within the contact tolerance are not always
+    /// constraints (a bearing seat's faces just above its equator). When every
+    /// direction the normals allow is blocked, the world axes and the axes of
+    /// cylindrical contact patches that move into some normal are swept too; the
+    /// first the exact sweep finds free wins, the normals it moves into are
+    /// near-contacts, and the case is classified again from the normals that
+    /// remain. Directions the normals allow are not tried here: choosing among
+    /// those is the paper's rule (or `--repair-directions`), not a near-contact.
+    fn near_contact_direction(&self, normals: &[Vec3], tried: &[Vec3], clear: &dyn Fn(&Vec3) -> Option<crate::geometry::sweep::SweepHit>) -> Option<(Vec3, Case)> {
+        let mut directions: Vec<Vec3> = Vec::new();
+        for axis in cylinder_axes(normals) {
+            directions.extend([axis, -axis]);
+        }
+        directions.extend([Vec3::z(), Vec3::x(), -Vec3::x(), Vec3::y(), -Vec3::y(), -Vec3::z()]);
+        let mut seen: Vec<Vec3> = tried.to_vec();
+        for d in directions {
+            if seen.iter().any(|t| t.dot(&d) > 1.0 - 1e-9) || constraining(normals, &d).len() == normals.len() {
+                continue;
+            }
+            seen.push(d);
+            if clear(&d).is_none() {
+                let kept = constraining(normals, &d);
+                let case = classify(&kept).case;
+                if case != Case::I {
+                    return Some((d, case));
+                }
+            }
+        }
+        None
+    }
+
     /// With `whole_stability`: the sub-assembly (S and j) as one rigid body must
     /// stand on the table: its combined centre of mass inside the hull of all its
     /// table contacts. Per-part stability alone accepts a tower that topples.
@@ -238,6 +274,30 @@ impl Evaluator<'_> {
             .failure
             .map(|reason| format!("the sub-assembly as a whole is {reason}"))
     }
+}
+
+/// The normals that direction `d` does not move into (n . d >= 0, up to
+/// rounding): the constraints a free insertion along `d` really has.
+fn constraining(normals: &[Vec3], d: &Vec3) -> Vec<Vec3> {
+    normals.iter().copied().filter(|n| n.dot(d) >= -1e-9).collect()
+}
+
+/// Axes of cylindrical contact: when three or more normals are (nearly)
+/// coplanar, the normal of their plane (the least eigenvector of sum n n^T).
+fn cylinder_axes(normals: &[Vec3]) -> Vec<Vec3> {
+    if normals.len() < 3 {
+        return Vec::new();
+    }
+    let scatter = normals.iter().fold(crate::math::Mat3::zeros(), |m, n| m + n * n.transpose());
+    let eigen = scatter.symmetric_eigen();
+    let k = eigen.eigenvalues.imin();
+    if eigen.eigenvalues[k] > 0.02 * normals.len() as f64 {
+        return Vec::new();
+    }
+    let axis: Vec3 = eigen.eigenvectors.column(k).into_owned().normalize();
+    // Deterministic sign: up, else towards +x, +y.
+    let sign = if axis.z.abs() > 1e-9 { axis.z.signum() } else if axis.x.abs() > 1e-9 { axis.x.signum() } else { axis.y.signum() };
+    vec![axis * sign]
 }
 
 /// The clearance of direction `d`: the smallest angle to a blocked direction,
