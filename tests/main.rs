@@ -24,3 +24,4 @@ mod bad_inputs;
 mod fuzz;
 mod large_inputs;
 mod trajectory;
+mod real_geometry;

@@ -191,8 +191,8 @@ fn nan_and_infinite_numbers() {
 
 #[test]
 fn unknown_units() {
-    let text = scene_text(CUBE).replace("units = \"mm\"", "units = \"cm\"");
-    expect_input_error(load_text(&no_dir(), "units.toml", &text), &["units.toml", "units", "\"cm\""]);
+    let text = scene_text(CUBE).replace("units = \"mm\"", "units = \"km\"");
+    expect_input_error(load_text(&no_dir(), "units.toml", &text), &["units.toml", "units", "\"km\""]);
 }
 
 #[test]

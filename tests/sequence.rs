@@ -196,7 +196,7 @@ fn prepare(scene: Scene, seed: u64) -> Planned {
 
 impl Planned {
     fn evaluator(&self) -> Evaluator<'_> {
-        Evaluator { scene: &self.scene, contacts: &self.contacts, grasps: &self.grasps, options: SequenceOptions::default(), reachable: None }
+        Evaluator { scene: &self.scene, contacts: &self.contacts, grasps: &self.grasps, options: SequenceOptions::default(), reachable: None, sweeps: Default::default() }
     }
 
     fn plan(&self, search: Search) -> SequenceResult {

@@ -49,45 +49,51 @@ pub fn sweep(
     table_height: Option<f64>,
     tolerance: f64,
 ) -> Option<SweepHit> {
+    let table = table_height.and_then(|height| sweep_table(part, goal, direction, length, height, tolerance));
+    let solids = obstacles.iter().enumerate().filter_map(|(index, (solid, pose))| {
+        sweep_pair(part, goal, direction, length, solid, pose, tolerance).map(|(depth, at)| SweepHit { obstacle: Obstacle::Solid(index), depth, at })
+    });
+    table.into_iter().chain(solids).fold(None, |worst: Option<SweepHit>, hit| if worst.is_none_or(|w| hit.depth > w.depth) { Some(hit) } else { worst })
+}
+
+/// The table part of [`sweep`]: the deepest the part goes below the plane z =
+/// `height` beyond `tolerance`.
+pub fn sweep_table(part: &Solid, goal: &Pose, direction: &Vec3, length: f64, height: f64, tolerance: f64) -> Option<SweepHit> {
     let end = Pose::from_parts((goal.translation.vector + direction * length).into(), goal.rotation);
+    // The lowest vertex height is concave along the line: its minimum is at an end.
     let mut worst: Option<SweepHit> = None;
-    let mut consider = |hit: SweepHit| {
-        if worst.is_none_or(|w| hit.depth > w.depth) {
-            worst = Some(hit);
-        }
-    };
-    if let Some(height) = table_height {
-        // The lowest vertex height is concave along the line: its minimum is at an end.
-        for (at, pose) in [(0.0, goal), (length, &end)] {
-            let lowest = part.surface.vertices.iter().map(|p| (pose * p).z).fold(f64::INFINITY, f64::min);
-            if lowest < height - tolerance {
-                consider(SweepHit { obstacle: Obstacle::Table, depth: height - lowest, at });
-            }
+    for (at, pose) in [(0.0, goal), (length, &end)] {
+        let lowest = part.surface.vertices.iter().map(|p| (pose * p).z).fold(f64::INFINITY, f64::min);
+        if lowest < height - tolerance && worst.is_none_or(|w| height - lowest > w.depth) {
+            worst = Some(SweepHit { obstacle: Obstacle::Table, depth: height - lowest, at });
         }
     }
+    worst
+}
+
+/// One obstacle of [`sweep`]: the deepest penetration beyond `tolerance`
+/// (depth, distance from the goal), on exact boxes when both solids are
+/// orthogonal solids, on the meshes otherwise.
+pub fn sweep_pair(part: &Solid, goal: &Pose, direction: &Vec3, length: f64, solid: &Solid, pose: &Pose, tolerance: f64) -> Option<(f64, f64)> {
+    let end = Pose::from_parts((goal.translation.vector + direction * length).into(), goal.rotation);
     let swept_box = part.world_aabb(goal).merged(&part.world_aabb(&end)).loosened(tolerance);
-    for (index, (solid, pose)) in obstacles.iter().enumerate() {
-        if !swept_box.intersects(&solid.world_aabb(pose)) {
-            continue;
-        }
-        let exact_boxes = part.decomposition == Decomposition::ExactBoxes && solid.decomposition == Decomposition::ExactBoxes;
-        if !exact_boxes {
-            if let Some((depth, at)) = mesh_sweep(part, goal, direction, length, solid, pose, tolerance) {
-                consider(SweepHit { obstacle: Obstacle::Solid(index), depth, at });
+    if !swept_box.intersects(&solid.world_aabb(pose)) {
+        return None;
+    }
+    if part.decomposition != Decomposition::ExactBoxes || solid.decomposition != Decomposition::ExactBoxes {
+        return mesh_sweep(part, goal, direction, length, solid, pose, tolerance);
+    }
+    let mut worst: Option<(f64, f64)> = None;
+    for mine in &part.pieces {
+        let mine_box = mine.aabb.transform_by(goal).merged(&mine.aabb.transform_by(&end)).loosened(tolerance);
+        for theirs in &solid.pieces {
+            let theirs_pose = pose * theirs.local;
+            if !mine_box.intersects(&theirs.aabb.transform_by(pose)) {
+                continue;
             }
-            continue;
-        }
-        for mine in &part.pieces {
-            let mine_box = mine.aabb.transform_by(goal).merged(&mine.aabb.transform_by(&end)).loosened(tolerance);
-            for theirs in &solid.pieces {
-                let theirs_pose = pose * theirs.local;
-                if !mine_box.intersects(&theirs.aabb.transform_by(pose)) {
-                    continue;
-                }
-                let (at, distance) = minimum_distance_along(mine, goal, direction, length, theirs, &theirs_pose);
-                if distance < -tolerance {
-                    consider(SweepHit { obstacle: Obstacle::Solid(index), depth: -distance, at });
-                }
+            let (at, distance) = minimum_distance_along(mine, goal, direction, length, theirs, &theirs_pose);
+            if distance < -tolerance && worst.is_none_or(|w| -distance > w.0) {
+                worst = Some((-distance, at));
             }
         }
     }
@@ -103,7 +109,7 @@ pub fn sweep(
 /// relative to the other solid: the part's forwards, the obstacle's backwards.
 /// Each line is cut where it crosses the other's surface; on every piece that
 /// lies inside, the depth (distance to the surface, 1-Lipschitz along the line)
-/// is bounded by branch and bound to 2 % of the tolerance. A penetration is
+/// is bounded by branch and bound to 5 % of the tolerance. A penetration is
 /// found when some point of either surface goes deeper than the tolerance, so
 /// an overlap is missed only where both solids' features that cause it are
 /// narrower than the sample spacing.
@@ -130,7 +136,8 @@ fn points_through(moving: &Solid, start: &Pose, direction: &Vec3, length: f64, f
     let d = fixed_pose.rotation.inverse() * direction;
     let reach = fixed.aabb.loosened(tolerance);
     let spacing = sample_spacing(moving, tolerance);
-    let resolution = 0.02 * tolerance;
+    let resolution = 0.05 * tolerance;
+    let shallow = 0.01 * tolerance;
     let mesh = &moving.surface;
     let mut deepest: Option<(f64, f64)> = None;
     let mut floor = tolerance;
@@ -151,8 +158,11 @@ fn points_through(moving: &Solid, start: &Pose, direction: &Vec3, length: f64, f
                 if b - a <= 2.0 * floor && a > 0.0 && b < length {
                     continue; // both ends on the surface: no point deeper than half the chord
                 }
+                // Outside, or sliding along a face: shallow at both ends and in the
+                // middle. Between crossings the point cannot go deeper without a
+                // crossing of another face, which would have cut the window.
                 let (fa, fb) = (depth_at(a), depth_at(b));
-                if fa == 0.0 && fb == 0.0 && depth_at(0.5 * (a + b)) == 0.0 {
+                if fa <= shallow && fb <= shallow && depth_at(0.5 * (a + b)) <= shallow {
                     continue;
                 }
                 if let Some(found) = deepest_on(&depth_at, a, fa, b, fb, floor, resolution) {

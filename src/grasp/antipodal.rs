@@ -7,7 +7,6 @@ use crate::geometry::Solid;
 use crate::math::{angle_between, Point3, Vec3};
 use crate::random::Rng;
 use parry3d_f64::query::{Ray, RayCast};
-use parry3d_f64::shape::FeatureId;
 
 /// Axes closer than this (centres, m) ...
 pub const MERGE_DISTANCE: f64 = 0.004;
@@ -99,37 +98,34 @@ pub fn grasp_axes(solid: &Solid, params: &AxisParams) -> (Vec<GraspAxis>, AxisSt
     let samples = surface_samples(solid, params.density, &mut rng);
     let mut stats = AxisStats { samples: samples.len(), ..Default::default() };
     let cone = params.friction.atan();
-    let mesh = &solid.surface;
     let diagonal = solid.aabb.extents().norm();
     let mut candidates = Vec::new();
     for (p, n) in samples {
         let start = p - n * (1e-9 * diagonal);
         let ray = Ray::new(start, -n);
-        let Some(hit) = solid.query_mesh.cast_local_ray_and_get_normal(&ray, 2.0 * diagonal, false) else {
+        // Every surface the closing line leaves the solid through within the
+        // stroke is an opposite contact: across the wall, and across a tube or
+        // a shell to its far wall.
+        let exits = exits_along(solid, &ray, 2.0 * diagonal);
+        if exits.is_empty() {
             stats.no_opposite += 1;
             continue;
-        };
-        let q = ray.point_at(hit.time_of_impact);
-        let triangle = match hit.feature {
-            FeatureId::Face(f) => f as usize % mesh.triangles.len(),
-            _ => {
-                stats.no_opposite += 1;
+        }
+        for (toi, nq) in exits {
+            let q = ray.point_at(toi);
+            let axis = -n;
+            let width = (q - p).norm();
+            let worst = angle_between(&nq, &axis).max(angle_between(&-n, &axis));
+            if worst > cone {
+                stats.outside_friction_cone += 1;
                 continue;
             }
-        };
-        let nq = mesh.area_normal(triangle).normalize();
-        let axis = -n;
-        let width = (q - p).norm();
-        let worst = angle_between(&nq, &axis).max(angle_between(&-n, &axis));
-        if worst > cone {
-            stats.outside_friction_cone += 1;
-            continue;
+            if width < params.min_width || width > params.max_width {
+                stats.width_out_of_range += 1;
+                continue;
+            }
+            candidates.push(GraspAxis { contacts: [p, q], normals: [n, nq], axis, width, friction_margin: cone - worst });
         }
-        if width < params.min_width || width > params.max_width {
-            stats.width_out_of_range += 1;
-            continue;
-        }
-        candidates.push(GraspAxis { contacts: [p, q], normals: [n, nq], axis, width, friction_margin: cone - worst });
     }
     // Deterministic merge: best margin first, then by position.
     candidates.sort_by(|a, b| {
@@ -151,4 +147,23 @@ pub fn grasp_axes(solid: &Solid, params: &AxisParams) -> (Vec<GraspAxis>, AxisSt
     }
     stats.axes = kept.len();
     (kept, stats)
+}
+
+/// Where `ray` (unit direction) leaves the solid within `length`: distance and
+/// the outward normal there (pointing along the ray), nearest first.
+fn exits_along(solid: &Solid, ray: &Ray, length: f64) -> Vec<(f64, Vec3)> {
+    let mesh = &solid.query_mesh;
+    let mut exits: Vec<(f64, Vec3)> = mesh
+        .bvh()
+        .leaves(|node| node.cast_ray(ray, length) <= length)
+        .filter_map(|t| {
+            let hit = mesh.triangle(t).cast_local_ray_and_get_normal(ray, length, false)?;
+            let normal = solid.surface.area_normal(t as usize % solid.surface.triangles.len());
+            (normal.norm() > 0.0 && normal.dot(&ray.dir) > 0.0).then(|| (hit.time_of_impact, normal.normalize()))
+        })
+        .collect();
+    exits.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // A ray through an edge or corner hits each triangle there: one exit each.
+    exits.dedup_by(|b, a| (b.0 - a.0).abs() <= 1e-9 * (1.0 + a.0.abs()) && a.1.dot(&b.1) > 0.999);
+    exits
 }

@@ -1,6 +1,7 @@
 //! The `kumitate.check/1` document: what a scene is made of (docs/outputs.md).
 
 use crate::geometry::contacts::ContactNormal;
+use crate::geometry::piece_quality::{distance_outside, excess_volume, pieces_overlap};
 use crate::math::{round9, rounded, PoseJson};
 use crate::scene::{ContactGraph, PartSource, Scene};
 use serde::Serialize;
@@ -42,6 +43,14 @@ pub struct PartReport {
     pub bounding_box: [[f64; 3]; 2],
     pub decomposition: crate::geometry::Decomposition,
     pub convex_pieces: usize,
+    /// Volume the convex pieces add to the solid, as a fraction of its volume.
+    pub pieces_excess_volume: f64,
+    /// Largest measured distance of a piece's hull outside the surface, m.
+    pub pieces_distance_outside_m: f64,
+    /// Deepest reach of the pieces into a part this one touches in the assembly
+    /// (the parts' true meshes), m, and that part; `null` when it touches none.
+    pub pieces_overlap_m: Option<f64>,
+    pub pieces_overlap_with: Option<String>,
     pub goal_pose: PoseJson,
     pub start_pose: PoseJson,
     /// "scene" or "auto".
@@ -72,10 +81,18 @@ fn normal_report(n: &ContactNormal) -> NormalReport {
 
 /// Builds the report of a loaded scene and its contacts.
 pub fn check_report(scene: &Scene, contacts: &ContactGraph) -> CheckReport {
+    let mated: Vec<(usize, usize)> = contacts.pairs().into_iter().filter_map(|c| c.other.map(|o| (c.part, o))).collect();
     let parts = scene
         .parts
         .iter()
-        .map(|p| {
+        .enumerate()
+        .map(|(i, p)| {
+            let spacing = scene.planner.contact_tolerance.max(p.solid.aabb.extents().max() / 200.0);
+            let overlap = mated
+                .iter()
+                .filter_map(|&(a, b)| if a == i { Some(b) } else if b == i { Some(a) } else { None })
+                .map(|o| (pieces_overlap(&p.solid, &p.goal, &scene.parts[o].solid, &scene.parts[o].goal, spacing), o))
+                .fold(None, |best: Option<(f64, usize)>, x| if best.is_none_or(|b| x.0 > b.0) { Some(x) } else { best });
             let com = p.solid.unit_mass.center_of_mass;
             let inertia = p.solid.unit_mass.inertia * p.density;
             let bb = p.solid.world_aabb(&p.goal);
@@ -92,6 +109,10 @@ pub fn check_report(scene: &Scene, contacts: &ContactGraph) -> CheckReport {
                 bounding_box: [rounded(&bb.mins.coords), rounded(&bb.maxs.coords)],
                 decomposition: p.solid.decomposition,
                 convex_pieces: p.solid.pieces.len(),
+                pieces_excess_volume: round9(excess_volume(&p.solid)),
+                pieces_distance_outside_m: round9(distance_outside(&p.solid, spacing)),
+                pieces_overlap_m: overlap.map(|o| round9(o.0)),
+                pieces_overlap_with: overlap.map(|o| scene.parts[o.1].name.clone()),
                 goal_pose: PoseJson::from(&p.goal),
                 start_pose: PoseJson::from(&p.start),
                 start_source: if p.start_is_auto { "auto" } else { "scene" },
@@ -127,18 +148,27 @@ pub fn check_text(report: &CheckReport) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let _ = writeln!(s, "scene {} ({} parts): {}", report.scene, report.parts.len(), report.description);
-    let _ = writeln!(s, "{:<10} {:>10} {:>9} {:>26} {:>8} {:>6}  decomposition", "part", "volume cm3", "mass g", "centre of mass (world) mm", "pieces", "start");
+    let _ = writeln!(s, "{:<10} {:>10} {:>9} {:>26} {:>6}  start", "part", "volume cm3", "mass g", "centre of mass (world) mm", "pieces");
     for p in &report.parts {
         let c = p.center_of_mass_world.map(|v| v * 1e3);
-        let _ = writeln!(
-            s,
-            "{:<10} {:>10.2} {:>9.1} {:>8.1} {:>8.1} {:>8.1} {:>8} {:>6}  {:?}",
-            p.name, p.volume_m3 * 1e6, p.mass_kg * 1e3, c[0], c[1], c[2], p.convex_pieces, p.start_source, p.decomposition
-        );
+        let _ = writeln!(s, "{:<10} {:>10.2} {:>9.1} {:>8.1} {:>8.1} {:>8.1} {:>6}  {}", p.name, p.volume_m3 * 1e6, p.mass_kg * 1e3, c[0], c[1], c[2], p.convex_pieces, p.start_source);
+    }
+    let _ = writeln!(s, "convex pieces (physics): extra volume, farthest outside the surface, deepest into a mated part:");
+    for p in &report.parts {
+        let overlap = match (p.pieces_overlap_m, &p.pieces_overlap_with) {
+            (Some(d), Some(o)) => format!("{:.2} mm into {o}", d * 1e3),
+            _ => "touches no part".into(),
+        };
+        let _ = writeln!(s, "  {:<10} {:<12} {:>3} pieces  +{:.1} %  {:.2} mm outside  {overlap}", p.name, format!("{:?}", p.decomposition), p.convex_pieces, p.pieces_excess_volume * 100.0, p.pieces_distance_outside_m * 1e3);
     }
     let _ = writeln!(s, "contacts (normals point from the second into the first):");
     for c in &report.contacts {
-        let normals: Vec<String> = c.normals.iter().map(|n| format!("({:+.2} {:+.2} {:+.2})", n.normal[0], n.normal[1], n.normal[2])).collect();
+        // Curved contacts have one normal per facet pair: show the largest few.
+        const SHOWN: usize = 6;
+        let mut normals: Vec<String> = c.normals.iter().take(SHOWN).map(|n| format!("({:+.2} {:+.2} {:+.2})", n.normal[0], n.normal[1], n.normal[2])).collect();
+        if c.normals.len() > SHOWN {
+            normals.push(format!("and {} more", c.normals.len() - SHOWN));
+        }
         let _ = writeln!(s, "  {:<10} <- {:<10} {:>8.2} cm2  {}", c.part, c.other, c.area_m2 * 1e4, normals.join(" "));
     }
     for w in &report.warnings {

@@ -15,7 +15,7 @@ pub struct SceneFile {
     pub name: String,
     #[serde(default)]
     pub description: Option<String>,
-    /// "m" (default) or "mm".
+    /// "m" (default), "cm" or "mm".
     #[serde(default)]
     pub units: Option<String>,
     #[serde(default)]

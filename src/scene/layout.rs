@@ -92,11 +92,16 @@ pub fn assign_start_poses(scene: &mut Scene) -> Result<Vec<String>, String> {
     // Keep waiting parts where the robot reaches the assembly: beside it, at
     // about its distance from the robot base (horizontal plane, from 10 cm nearer
     // to 2 cm farther), not tucked against the robot's body or beyond its reach.
+    // When that band is full (products of many or large parts), a wider one
+    // (25 cm nearer to 10 cm farther) takes the rest.
     let base = scene.robot.base.translation.vector;
     let reach = (centre.x - base.x).hypot(centre.y - base.y);
-    let band = (reach - 0.10)..=(reach + 0.02);
-    let near = [base.x - band.end(), base.y - band.end(), base.x + band.end(), base.y + band.end()];
-    let candidates: Vec<[f64; 2]> = table_grid(scene, &centre, near)?.into_iter().filter(|c| band.contains(&(c[0] - base.x).hypot(c[1] - base.y))).collect();
+    let mut candidates: Vec<[f64; 2]> = Vec::new();
+    for band in [(reach - 0.10)..=(reach + 0.02), (reach - 0.25)..=(reach + 0.10)] {
+        let near = [base.x - band.end(), base.y - band.end(), base.x + band.end(), base.y + band.end()];
+        let more = table_grid(scene, &centre, near)?.into_iter().filter(|c| band.contains(&(c[0] - base.x).hypot(c[1] - base.y)));
+        candidates.extend(more);
+    }
     for part in scene.parts.iter_mut().filter(|p| p.start_is_auto) {
         let com = part.solid.unit_mass.center_of_mass;
         let orientations = resting_orientations(&part.solid.surface.vertices, &com, &part.goal.rotation);

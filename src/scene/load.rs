@@ -120,7 +120,8 @@ impl Loader<'_> {
         self.units = match file.units.as_deref() {
             None | Some("m") => Units::M,
             Some("mm") => Units::Mm,
-            Some(other) => return Err(self.err("units", format!("unknown unit \"{other}\": use \"m\" or \"mm\""))),
+            Some("cm") => Units::Cm,
+            Some(other) => return Err(self.err("units", format!("unknown unit \"{other}\": use \"m\", \"cm\" or \"mm\""))),
         };
         let planner = self.planner(&file)?;
         let robot = self.robot(&file)?;
@@ -428,6 +429,7 @@ impl Loader<'_> {
         match self.units {
             Units::M => "m",
             Units::Mm => "mm",
+            Units::Cm => "cm",
         }
     }
 

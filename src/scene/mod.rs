@@ -24,6 +24,8 @@ pub enum Units {
     M,
     /// Millimetres.
     Mm,
+    /// Centimetres (common in CAD datasets).
+    Cm,
 }
 
 impl Units {
@@ -32,6 +34,7 @@ impl Units {
         match self {
             Units::M => 1.0,
             Units::Mm => 1e-3,
+            Units::Cm => 1e-2,
         }
     }
 }

@@ -90,38 +90,40 @@ fn rank(vectors: &[Vec3]) -> usize {
     m.svd(false, false).singular_values.iter().filter(|s| **s > 1e-4).count()
 }
 
-/// Whether `w` is a non-negative combination of `generators` (Caratheodory: of at most three).
-fn in_cone(w: &Vec3, generators: &[Vec3]) -> bool {
-    let n = generators.len();
-    for i in 0..n {
-        let g = generators[i];
-        if (w.normalize() - g).norm() < EPS {
-            return true;
-        }
-        for j in i + 1..n {
-            if let Some(c) = solve_nonnegative(w, &[g, generators[j]]) {
-                if c {
-                    return true;
-                }
-            }
-            for k in j + 1..n {
-                if let Some(true) = solve_nonnegative(w, &[g, generators[j], generators[k]]) {
-                    return true;
-                }
+/// Generators of the cone of free directions {c : c . n >= 0 for every normal}
+/// (the dual cone), in 3-D: its extreme rays are perpendicular to two normals
+/// (n_i x n_j), to a normal and the normals' orthogonal complement, or are the
+/// complement itself or a normal. Candidates from all of these that are free
+/// form a generating set (extra members inside the cone do no harm). O(n^3).
+fn free_cone_generators(normals: &[Vec3]) -> Vec<Vec3> {
+    let complement = orthogonal_complement(normals);
+    let mut candidates: Vec<Vec3> = normals.to_vec();
+    for p in &complement {
+        candidates.extend([*p, -*p]);
+        for n in normals {
+            let c = n.cross(p);
+            if c.norm() > 1e-9 {
+                candidates.extend([c.normalize(), -c.normalize()]);
             }
         }
     }
-    false
+    for (i, a) in normals.iter().enumerate() {
+        for b in &normals[i + 1..] {
+            let c = a.cross(b);
+            if c.norm() > 1e-6 {
+                candidates.extend([c.normalize(), -c.normalize()]);
+            }
+        }
+    }
+    candidates.retain(|c| normals.iter().all(|n| n.dot(c) >= -EPS));
+    candidates
 }
 
-/// Least squares of w = sum c_i g_i; Some(true) when the fit is exact with c >= 0.
-fn solve_nonnegative(w: &Vec3, g: &[Vec3]) -> Option<bool> {
-    let a = na::DMatrix::from_fn(3, g.len(), |r, c| g[c][r]);
-    let b = na::DVector::from_column_slice(w.as_slice());
-    let svd = a.clone().svd(true, true);
-    let c = svd.solve(&b, 1e-9).ok()?;
-    let residual = (&a * &c - &b).norm();
-    Some(residual < EPS && c.iter().all(|x| *x >= -EPS))
+/// An orthonormal basis of the directions perpendicular to every vector given.
+fn orthogonal_complement(vectors: &[Vec3]) -> Vec<Vec3> {
+    let scatter = vectors.iter().fold(crate::math::Mat3::zeros(), |m, v| m + v * v.transpose());
+    let eigen = scatter.symmetric_eigen();
+    (0..3).filter(|&k| eigen.eigenvalues[k] <= 1e-8 * vectors.len().max(1) as f64).map(|k| eigen.eigenvectors.column(k).into_owned().normalize()).collect()
 }
 
 /// Classifies distinct unit normals into the paper's cases and lists the
@@ -132,7 +134,10 @@ pub fn classify(normals: &[Vec3]) -> Classification {
         // Nothing touches the part: every direction is free; straight up is the natural one.
         return Classification { case: Case::A, candidates: vec![Vec3::z()] };
     }
-    let dependent: Vec<Vec3> = n.iter().filter(|m| in_cone(&-**m, &n)).copied().collect();
+    // n_i takes part in a positive dependency (-n_i in the cone of the normals)
+    // exactly when no free direction has a positive component along it.
+    let free = free_cone_generators(&n);
+    let dependent: Vec<Vec3> = n.iter().filter(|m| free.iter().all(|c| c.dot(m) <= EPS)).copied().collect();
     let hull_dim = rank(&n);
     let face_dim = rank(&dependent);
     let case = match (hull_dim, face_dim) {

@@ -4,12 +4,19 @@
 
 use super::assemblability::{classify, distinct_normals, Case};
 use super::stability::stability;
-use crate::geometry::sweep::{sweep, Obstacle};
+use crate::geometry::sweep::{sweep_pair, sweep_table, Obstacle, SweepHit};
 use crate::geometry::Solid;
 use crate::grasp::{grasp_collision, GraspSet, HandHit, Obstacles};
 use crate::math::{Pose, Vec3};
 use crate::scene::{ContactGraph, Scene};
-use std::sync::Arc;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
+/// Pairwise sweep results shared by every evaluation: the sweep of part j along
+/// a direction against part i depends on nothing else, and on real meshes it
+/// is the costliest query of the search. Keyed by (j, i, direction bits).
+#[derive(Default)]
+pub struct SweepCache(Mutex<HashMap<(usize, usize, [u64; 3]), Option<(f64, f64)>>>);
 
 /// How assemblability is valued.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -88,6 +95,8 @@ pub struct Evaluator<'a> {
     /// With `--graspability reachable`: per part and grasp id, whether some arm
     /// has IK solutions at both pick and place; other grasps never count.
     pub reachable: Option<&'a [Vec<bool>]>,
+    /// Sweeps already computed.
+    pub sweeps: SweepCache,
 }
 
 impl Evaluator<'_> {
@@ -173,8 +182,7 @@ impl Evaluator<'_> {
         let class = classify(&normals);
         eval.case = Some(class.case);
         let offset = scene.planner.starting_offset;
-        let tolerance = scene.planner.contact_tolerance;
-        let clear = |d: &Vec3| sweep(&part.solid, &part.goal, d, offset, &obstacle_solids, Some(scene.table.height), tolerance);
+        let clear = |d: &Vec3| self.sweep(j, &base, d);
         let mut first_hit = None;
         let mut chosen = None;
         for d in &class.candidates {
@@ -210,7 +218,7 @@ impl Evaluator<'_> {
                 eval.failed("assemblability", format!("no free direction: the {} contact normals block every translation (case {})", normals.len(), class.case.letter()))
             }
             None => {
-                let (d, hit) = first_hit.unwrap_or((class.candidates[0], crate::geometry::sweep::SweepHit { obstacle: Obstacle::Table, depth: 0.0, at: 0.0 }));
+                let (d, hit) = first_hit.unwrap_or((class.candidates[0], SweepHit { obstacle: Obstacle::Table, depth: 0.0, at: 0.0 }));
                 eval.direction = d;
                 let what = match hit.obstacle {
                     Obstacle::Table => "the table".to_string(),
@@ -228,6 +236,28 @@ impl Evaluator<'_> {
         }
     }
 
+    /// The deepest collision of part `j` swept from its goal along `d` for the
+    /// starting offset, against the table and the parts `base` at their goals.
+    fn sweep(&self, j: usize, base: &[usize], d: &Vec3) -> Option<SweepHit> {
+        let scene = self.scene;
+        let (part, offset, tolerance) = (&scene.parts[j], scene.planner.starting_offset, scene.planner.contact_tolerance);
+        let table = sweep_table(&part.solid, &part.goal, d, offset, scene.table.height, tolerance);
+        let key = |i: usize| (j, i, [d.x.to_bits(), d.y.to_bits(), d.z.to_bits()]);
+        let solids = base.iter().enumerate().filter_map(|(k, &i)| {
+            let cached = self.sweeps.0.lock().ok().and_then(|m| m.get(&key(i)).copied());
+            let hit = cached.unwrap_or_else(|| {
+                let other = &scene.parts[i];
+                let hit = sweep_pair(&part.solid, &part.goal, d, offset, &other.solid, &other.goal, tolerance);
+                if let Ok(mut m) = self.sweeps.0.lock() {
+                    m.insert(key(i), hit);
+                }
+                hit
+            });
+            hit.map(|(depth, at)| SweepHit { obstacle: Obstacle::Solid(k), depth, at })
+        });
+        table.into_iter().chain(solids).fold(None, |worst: Option<SweepHit>, hit| if worst.is_none_or(|w| hit.depth > w.depth) { Some(hit) } else { worst })
+    }
+
     /// Near-contacts: surfaces within the contact tolerance are not always
     /// constraints (a bearing seat's faces just above its equator). When every
     /// direction the normals allow is blocked, the world axes and the axes of
@@ -236,7 +266,7 @@ impl Evaluator<'_> {
     /// near-contacts, and the case is classified again from the normals that
     /// remain. Directions the normals allow are not tried here: choosing among
     /// those is the paper's rule (or `--repair-directions`), not a near-contact.
-    fn near_contact_direction(&self, normals: &[Vec3], tried: &[Vec3], clear: &dyn Fn(&Vec3) -> Option<crate::geometry::sweep::SweepHit>) -> Option<(Vec3, Case)> {
+    fn near_contact_direction(&self, normals: &[Vec3], tried: &[Vec3], clear: &dyn Fn(&Vec3) -> Option<SweepHit>) -> Option<(Vec3, Case)> {
         let mut directions: Vec<Vec3> = Vec::new();
         for axis in cylinder_axes(normals) {
             directions.extend([axis, -axis]);

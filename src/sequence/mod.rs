@@ -87,7 +87,7 @@ pub fn plan_with_reachability(
     if n > 20 {
         return Err(crate::Error::Usage(format!("the sequence planner handles at most 20 parts; the scene has {n}")));
     }
-    let evaluator = Evaluator { scene, contacts, grasps, options, reachable };
+    let evaluator = Evaluator { scene, contacts, grasps, options, reachable, sweeps: Default::default() };
     let found = match search {
         Search::Subsets => search::subsets_until(&evaluator, deadline).map_err(crate::Error::Infeasible)?,
         Search::Permutations => search::permutations(&evaluator, deadline).map_err(crate::Error::Infeasible)?,

@@ -1,0 +1,58 @@
+//! How faithful a solid's convex pieces are to its true surface: the volume
+//! they add, how far they reach outside it, and how deep into a part that
+//! touches it in the assembly. Physics (MuJoCo 2.2 collides convex geoms only)
+//! sees the pieces; planning sees the meshes; these figures say how far apart
+//! the two are, and `kumitate check` reports them per part.
+
+use super::mass::mass_properties;
+use super::sweep::triangle_samples;
+use parry3d_f64::query::PointQueryWithLocation;
+
+/// The largest distance outside the surface of points on the pieces' hulls
+/// (at most `spacing` apart), m: a one-sided Hausdorff distance from the
+/// pieces to the solid. 0 for exact boxes.
+pub fn distance_outside(solid: &super::Solid, spacing: f64) -> f64 {
+    let mut worst: f64 = 0.0;
+    for piece in &solid.pieces {
+        for t in 0..piece.hull.triangles.len() {
+            for p in triangle_samples(&piece.hull.corners(t), spacing) {
+                let (projection, _) = solid.query_mesh.project_local_point_and_get_location(&p, false);
+                if !projection.is_inside {
+                    worst = worst.max((projection.point - p).norm());
+                }
+            }
+        }
+    }
+    worst
+}
+
+/// How deep the convex pieces of `solid` (at `pose`) reach into the true solid
+/// `other` (at `other_pose`): the deepest point of their hull surfaces (points
+/// at most `spacing` apart) inside `other`, m; 0 when none is inside. For parts
+/// that touch in the assembly this is what a physics engine colliding the
+/// pieces sees as a penetration that the meshes do not have.
+pub fn pieces_overlap(solid: &super::Solid, pose: &crate::math::Pose, other: &super::Solid, other_pose: &crate::math::Pose, spacing: f64) -> f64 {
+    use parry3d_f64::bounding_volume::BoundingVolume;
+    let to_other = other_pose.inv_mul(pose);
+    let mut deepest: f64 = 0.0;
+    for piece in &solid.pieces {
+        // `hull` and `aabb` are in the solid's frame already (`local` places `shape`).
+        let piece_in_other = piece.aabb.transform_by(&to_other);
+        if !piece_in_other.intersects(&other.aabb) {
+            continue;
+        }
+        for t in 0..piece.hull.triangles.len() {
+            for p in triangle_samples(&piece.hull.corners(t), spacing) {
+                deepest = deepest.max(super::proximity::depth_inside(other, &(to_other * p)));
+            }
+        }
+    }
+    deepest
+}
+
+/// The pieces' total hull volume over the solid's volume, minus 1: the volume
+/// the pieces add (0 for exact boxes).
+pub fn excess_volume(solid: &super::Solid) -> f64 {
+    let pieces: f64 = solid.pieces.iter().map(|p| mass_properties(&p.hull, 1.0).volume).sum();
+    pieces / solid.unit_mass.volume - 1.0
+}
