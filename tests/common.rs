@@ -199,3 +199,18 @@ pub fn assert_rel(actual: f64, expected: f64, relative: f64, what: &str) {
 pub fn assert_abs(actual: f64, expected: f64, absolute: f64, what: &str) {
     assert!((actual - expected).abs() <= absolute, "{what}: got {actual:e}, expected {expected:e} (within {absolute:e})");
 }
+
+/// A scene (mm, mesh files in `dir`) of a round peg (`segments[1]` facets,
+/// corner radius `peg_radius`, `lengths[1]` long) standing on the floor of a
+/// cup (`segments[0]` facets, a 10 mm hole with a 5 mm floor, outer radius 20
+/// mm, `lengths[0]` tall).
+pub fn round_peg_scene(dir: &Path, segments: [usize; 2], peg_radius: f64, lengths: [f64; 2]) -> kumitate::scene::Scene {
+    write_obj(dir, "cup.obj", &cup(10.0, 20.0, 5.0, lengths[0], segments[0]));
+    write_obj(dir, "peg.obj", &cylinder(peg_radius, 0.0, lengths[1], segments[1]));
+    let text = "schema = \"kumitate.scene/1\"\nname = \"round-peg\"\nunits = \"mm\"\n\
+        [[part]]\nname = \"cup\"\nmesh = \"cup.obj\"\ndensity = 2700.0\n\
+        [[part]]\nname = \"peg\"\nmesh = \"peg.obj\"\npose = { xyz = [0.0, 0.0, 5.0] }\ndensity = 7800.0\n";
+    let path = dir.join("round_peg.toml");
+    std::fs::write(&path, text).unwrap();
+    kumitate::scene::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}

@@ -182,17 +182,10 @@ fn soma3_contact_graph() {
 }
 
 /// A scene (mm, mesh files in `dir`) of a peg of `peg_segments` facets and
-/// corner radius `peg_radius` standing in a 5 mm-floored cup with a 10 mm
-/// hole of `cup_segments` facets.
+/// corner radius `peg_radius` standing in a 5 mm-floored, 30 mm tall cup with a
+/// 10 mm hole of `cup_segments` facets.
 fn peg_in_cup_scene(dir: &std::path::Path, cup_segments: usize, peg_radius: f64, peg_segments: usize) -> kumitate::scene::Scene {
-    write_obj(dir, "cup.obj", &cup(10.0, 20.0, 5.0, 30.0, cup_segments));
-    write_obj(dir, "peg.obj", &cylinder(peg_radius, 0.0, 40.0, peg_segments));
-    let text = "schema = \"kumitate.scene/1\"\nname = \"round-peg\"\nunits = \"mm\"\n\
-        [[part]]\nname = \"cup\"\nmesh = \"cup.obj\"\ndensity = 2700.0\n\
-        [[part]]\nname = \"peg\"\nmesh = \"peg.obj\"\npose = { xyz = [0.0, 0.0, 5.0] }\ndensity = 7800.0\n";
-    let path = dir.join("round_peg.toml");
-    std::fs::write(&path, text).unwrap();
-    load(&path).unwrap_or_else(|e| panic!("{e}"))
+    round_peg_scene(dir, [cup_segments, peg_segments], peg_radius, [30.0, 40.0])
 }
 
 #[test]

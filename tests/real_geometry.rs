@@ -4,7 +4,7 @@
 //! assemblies (Fabrica's beam and plumber's block, scenes/realcad/) had no
 //! feasible order at all.
 
-use crate::common::{cuboid, cup, cylinder, manifest_dir, scratch, write_obj};
+use crate::common::{cuboid, cylinder, manifest_dir, round_peg_scene, scratch};
 use kumitate::geometry::sweep::sweep;
 use kumitate::geometry::Decomposition;
 use kumitate::grasp::{self, Gripper};
@@ -23,15 +23,7 @@ fn sequence(scene: &Scene) -> (ContactGraph, SequenceResult) {
 /// A round peg (48 facets, radius 9.8 mm) in a round blind hole (48 facets,
 /// radius 10 mm, 55 mm deep in a 60 mm cup): 0.2 mm clearance, no chamfer.
 fn tight_peg_scene() -> Scene {
-    let dir = scratch("tight_round_peg");
-    write_obj(&dir, "cup.obj", &cup(10.0, 20.0, 5.0, 60.0, 48));
-    write_obj(&dir, "peg.obj", &cylinder(9.8, 0.0, 80.0, 48));
-    let text = "schema = \"kumitate.scene/1\"\nname = \"tight-peg\"\nunits = \"mm\"\n\
-        [[part]]\nname = \"cup\"\nmesh = \"cup.obj\"\ndensity = 2700.0\n\
-        [[part]]\nname = \"peg\"\nmesh = \"peg.obj\"\npose = { xyz = [0.0, 0.0, 5.0] }\ndensity = 7800.0\n";
-    let path = dir.join("tight_peg.toml");
-    std::fs::write(&path, text).unwrap();
-    load(&path).unwrap_or_else(|e| panic!("{e}"))
+    round_peg_scene(&scratch("tight_round_peg"), [48, 48], 9.8, [60.0, 80.0])
 }
 
 #[test]
