@@ -3,12 +3,12 @@
 //! and swept-volume checks. Everything here is in metres.
 
 pub mod contacts;
-pub mod piece_quality;
 pub mod interference;
 pub mod io;
 pub mod mass;
 pub mod mesh;
 pub mod orthogonal;
+pub mod piece_quality;
 pub mod planar;
 pub mod proximity;
 pub mod self_intersection;

@@ -53,7 +53,12 @@ pub fn sweep(
     let solids = obstacles.iter().enumerate().filter_map(|(index, (solid, pose))| {
         sweep_pair(part, goal, direction, length, solid, pose, tolerance).map(|(depth, at)| SweepHit { obstacle: Obstacle::Solid(index), depth, at })
     });
-    table.into_iter().chain(solids).fold(None, |worst: Option<SweepHit>, hit| if worst.is_none_or(|w| hit.depth > w.depth) { Some(hit) } else { worst })
+    deepest(table.into_iter().chain(solids))
+}
+
+/// The deepest of some hits (the first of equals).
+pub fn deepest(hits: impl IntoIterator<Item = SweepHit>) -> Option<SweepHit> {
+    hits.into_iter().fold(None, |worst: Option<SweepHit>, hit| if worst.is_none_or(|w| hit.depth > w.depth) { Some(hit) } else { worst })
 }
 
 /// The table part of [`sweep`]: the deepest the part goes below the plane z =
@@ -104,8 +109,8 @@ pub fn sweep_pair(part: &Solid, goal: &Pose, direction: &Vec3, length: f64, soli
 /// of `part` translated from `start` along `direction` for `length` into the
 /// fixed `obstacle`, on their meshes.
 ///
-/// Points of each surface (vertices, and a lattice on every triangle with at
-/// most [`sample_spacing`] between neighbours) travel along straight lines
+/// Points of each surface ([`triangle_samples`] of every triangle at
+/// [`sample_spacing`]) travel along straight lines
 /// relative to the other solid: the part's forwards, the obstacle's backwards.
 /// Each line is cut where it crosses the other's surface; on every piece that
 /// lies inside, the depth (distance to the surface, 1-Lipschitz along the line)
@@ -207,7 +212,9 @@ fn deepest_on(f: &dyn Fn(f64) -> f64, a: f64, fa: f64, b: f64, fb: f64, floor: f
 /// Points on a triangle such that every point of it lies within `spacing` of
 /// one: its corners and the midpoints made by splitting it at its longest edge
 /// until no edge is longer than `spacing`. Slivers get few points, unlike a
-/// lattice over the corners.
+/// lattice over the corners. At most about a million points per triangle (a
+/// bound on the work for absurd spacings; at the spacings used here a triangle
+/// would have to be kilometres long to reach it).
 pub fn triangle_samples(corners: &[Point3; 3], spacing: f64) -> Vec<Point3> {
     let mut points = corners.to_vec();
     let mut stack = vec![*corners];

@@ -158,7 +158,7 @@ fn exits_along(solid: &Solid, ray: &Ray, length: f64) -> Vec<(f64, Vec3)> {
         .leaves(|node| node.cast_ray(ray, length) <= length)
         .filter_map(|t| {
             let hit = mesh.triangle(t).cast_local_ray_and_get_normal(ray, length, false)?;
-            let normal = solid.surface.area_normal(t as usize % solid.surface.triangles.len());
+            let normal = solid.surface.area_normal(t as usize); // the BVH's leaves are the surface's triangles
             (normal.norm() > 0.0 && normal.dot(&ray.dir) > 0.0).then(|| (hit.time_of_impact, normal.normalize()))
         })
         .collect();

@@ -38,6 +38,8 @@ pub struct OrderReport {
     pub graspability: Vec<usize>,
     pub assemblability: Vec<f64>,
     pub assemblability_case: Vec<Option<&'static str>>,
+    /// Per step: contact normals dropped as near-contacts (the free exact sweep moves into them).
+    pub near_contacts: Vec<usize>,
     pub directions: Vec<[f64; 3]>,
     pub accessible_grasps: Vec<Vec<usize>>,
     pub failed_step: Option<usize>,
@@ -54,6 +56,7 @@ fn order_report(scene: &Scene, o: &OrderResult) -> OrderReport {
         graspability: o.steps.iter().map(|s| s.graspability).collect(),
         assemblability: o.steps.iter().map(|s| round9(s.assemblability)).collect(),
         assemblability_case: o.steps.iter().map(|s| s.case.map(|c| c.letter())).collect(),
+        near_contacts: o.steps.iter().map(|s| s.near_contacts).collect(),
         directions: o.steps.iter().map(|s| rounded(&s.direction)).collect(),
         accessible_grasps: o.steps.iter().map(|s| s.accessible.clone()).collect(),
         failed_step,

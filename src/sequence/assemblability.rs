@@ -119,11 +119,34 @@ fn free_cone_generators(normals: &[Vec3]) -> Vec<Vec3> {
     candidates
 }
 
+/// The eigen-decomposition of sum v v^T: its eigenvalue along a unit direction
+/// is the sum of the vectors' squared components along it.
+fn scatter(vectors: &[Vec3]) -> na::SymmetricEigen<f64, na::U3> {
+    vectors.iter().fold(crate::math::Mat3::zeros(), |m, v| m + v * v.transpose()).symmetric_eigen()
+}
+
 /// An orthonormal basis of the directions perpendicular to every vector given.
 fn orthogonal_complement(vectors: &[Vec3]) -> Vec<Vec3> {
-    let scatter = vectors.iter().fold(crate::math::Mat3::zeros(), |m, v| m + v * v.transpose());
-    let eigen = scatter.symmetric_eigen();
+    let eigen = scatter(vectors);
     (0..3).filter(|&k| eigen.eigenvalues[k] <= 1e-8 * vectors.len().max(1) as f64).map(|k| eigen.eigenvectors.column(k).into_owned().normalize()).collect()
+}
+
+/// The axis of a cylindrical contact: when three or more unit normals are
+/// (nearly) coplanar, the normal of their plane (the least eigenvector of
+/// sum n n^T, its eigenvalue at most 0.02 per normal), signed up, else
+/// towards +x, then +y.
+pub fn cylinder_axis(normals: &[Vec3]) -> Option<Vec3> {
+    if normals.len() < 3 {
+        return None;
+    }
+    let eigen = scatter(normals);
+    let k = eigen.eigenvalues.imin();
+    if eigen.eigenvalues[k] > 0.02 * normals.len() as f64 {
+        return None;
+    }
+    let axis: Vec3 = eigen.eigenvectors.column(k).into_owned().normalize();
+    let sign = if axis.z.abs() > 1e-9 { axis.z.signum() } else if axis.x.abs() > 1e-9 { axis.x.signum() } else { axis.y.signum() };
+    Some(axis * sign)
 }
 
 /// Classifies distinct unit normals into the paper's cases and lists the

@@ -2,9 +2,9 @@
 //! next part j. Every quality of a step depends only on (S, j), never on the
 //! order inside S: this is what makes the exact subset search possible.
 
-use super::assemblability::{classify, distinct_normals, Case};
+use super::assemblability::{classify, cylinder_axis, distinct_normals, Case};
 use super::stability::stability;
-use crate::geometry::sweep::{sweep_pair, sweep_table, Obstacle, SweepHit};
+use crate::geometry::sweep::{deepest, sweep_pair, sweep_table, Obstacle, SweepHit};
 use crate::geometry::Solid;
 use crate::grasp::{grasp_collision, GraspSet, HandHit, Obstacles};
 use crate::math::{Pose, Vec3};
@@ -67,6 +67,9 @@ pub struct StepEval {
     pub failure: Option<String>,
     /// Which quality failed first: "stability", "graspability" or "assemblability".
     pub failed_quality: Option<&'static str>,
+    /// Contact normals that `direction` moves into although its exact sweep is
+    /// free: near-contacts, left out of `case` (0 in the paper's situation).
+    pub near_contacts: usize,
 }
 
 impl StepEval {
@@ -122,6 +125,7 @@ impl Evaluator<'_> {
             direction: Vec3::zeros(),
             failure: None,
             failed_quality: None,
+            near_contacts: 0,
         };
 
         let supports = self.contacts.with_table(j).iter().chain(base.iter().flat_map(|&i| self.contacts.between(j, i).iter()));
@@ -209,6 +213,7 @@ impl Evaluator<'_> {
         match chosen {
             Some((d, case)) => {
                 let kept = constraining(&normals, &d);
+                eval.near_contacts = normals.len() - kept.len();
                 eval.case = Some(case);
                 eval.direction = d;
                 eval.assemblability = value(&d, case, &kept);
@@ -255,7 +260,7 @@ impl Evaluator<'_> {
             });
             hit.map(|(depth, at)| SweepHit { obstacle: Obstacle::Solid(k), depth, at })
         });
-        table.into_iter().chain(solids).fold(None, |worst: Option<SweepHit>, hit| if worst.is_none_or(|w| hit.depth > w.depth) { Some(hit) } else { worst })
+        deepest(table.into_iter().chain(solids))
     }
 
     /// Near-contacts: surfaces within the contact tolerance are not always
@@ -268,7 +273,7 @@ impl Evaluator<'_> {
     /// those is the paper's rule (or `--repair-directions`), not a near-contact.
     fn near_contact_direction(&self, normals: &[Vec3], tried: &[Vec3], clear: &dyn Fn(&Vec3) -> Option<SweepHit>) -> Option<(Vec3, Case)> {
         let mut directions: Vec<Vec3> = Vec::new();
-        for axis in cylinder_axes(normals) {
+        if let Some(axis) = cylinder_axis(normals) {
             directions.extend([axis, -axis]);
         }
         directions.extend([Vec3::z(), Vec3::x(), -Vec3::x(), Vec3::y(), -Vec3::y(), -Vec3::z()]);
@@ -310,24 +315,6 @@ impl Evaluator<'_> {
 /// rounding): the constraints a free insertion along `d` really has.
 fn constraining(normals: &[Vec3], d: &Vec3) -> Vec<Vec3> {
     normals.iter().copied().filter(|n| n.dot(d) >= -1e-9).collect()
-}
-
-/// Axes of cylindrical contact: when three or more normals are (nearly)
-/// coplanar, the normal of their plane (the least eigenvector of sum n n^T).
-fn cylinder_axes(normals: &[Vec3]) -> Vec<Vec3> {
-    if normals.len() < 3 {
-        return Vec::new();
-    }
-    let scatter = normals.iter().fold(crate::math::Mat3::zeros(), |m, n| m + n * n.transpose());
-    let eigen = scatter.symmetric_eigen();
-    let k = eigen.eigenvalues.imin();
-    if eigen.eigenvalues[k] > 0.02 * normals.len() as f64 {
-        return Vec::new();
-    }
-    let axis: Vec3 = eigen.eigenvectors.column(k).into_owned().normalize();
-    // Deterministic sign: up, else towards +x, +y.
-    let sign = if axis.z.abs() > 1e-9 { axis.z.signum() } else if axis.x.abs() > 1e-9 { axis.x.signum() } else { axis.y.signum() };
-    vec![axis * sign]
 }
 
 /// The clearance of direction `d`: the smallest angle to a blocked direction,
