@@ -21,6 +21,10 @@ pub fn reachable_grasps(scene: &Scene, robot: &Robot, grasps: &[Arc<GraspSet>], 
         .iter()
         .zip(grasps)
         .map(|(part, set)| {
+            // A fixed part is never grasped.
+            if part.fixed {
+                return vec![false; set.grasps.len()];
+            }
             set.grasps
                 .par_iter()
                 .map(|g| {

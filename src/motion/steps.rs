@@ -146,9 +146,9 @@ pub struct PlannedStep {
 /// The motion plan of a whole order.
 #[derive(Debug, Clone)]
 pub struct MotionPlan {
-    /// The order planned (part indices).
+    /// The order planned (part indices), the fixed parts first.
     pub order: Vec<usize>,
-    /// Steps in order.
+    /// Steps in order, one per moved part (fixed parts have none).
     pub steps: Vec<PlannedStep>,
     /// Everything rejected on the way.
     pub fallbacks: Vec<Fallback>,
@@ -216,6 +216,11 @@ fn plan_order(c: &Context, order: &crate::sequence::OrderResult, fallbacks: &mut
     let mut q = c.robot.home.clone();
     let mut steps = Vec::new();
     for (k, &part) in order.order.iter().enumerate() {
+        // A fixed part is at its goal from the start: an obstacle of every
+        // later step (it is in their `placed`), no step of its own.
+        if c.scene.parts[part].fixed {
+            continue;
+        }
         let eval = &order.steps[k];
         let placed: Vec<usize> = order.order[..k].to_vec();
         let waiting: Vec<usize> = order.order[k + 1..].to_vec();

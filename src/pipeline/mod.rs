@@ -257,7 +257,7 @@ impl<'a> Run<'a> {
         let json = serde_json::to_string_pretty(&plan_doc).map_err(|e| Error::Internal(format!("plan.json: {e}")))?;
         write(dir, "plan.json", json.as_bytes())?;
         let mut text = summary::plan_summary(&plan_doc, dir);
-        text += &summary::simulation_summary(simulation, self.options.render.then_some(dir));
+        text += &summary::simulation_summary(simulation, &plan_doc.fixed_parts, self.options.render.then_some(dir));
         Ok(PipelineResult { dir: dir.to_path_buf(), summary: text, verified: simulation.success, verification_failures: summary::verification_failures(simulation) })
     }
 }

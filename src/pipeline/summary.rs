@@ -8,6 +8,9 @@ use std::path::Path;
 /// The order, one line per step, the trajectory and where the outputs are.
 pub(super) fn plan_summary(p: &PlanReport, dir: &Path) -> String {
     let mut s = format!("{}: order {}\n", p.scene, p.order.join(" <- "));
+    if !p.fixed_parts.is_empty() {
+        let _ = writeln!(s, "fixed (held by a fixture at the goal, never moved): {}", p.fixed_parts.join(", "));
+    }
     let _ = writeln!(s, "{:<12} {:<6} {:>6} {:>22} {:>8} {:>10}", "part", "arm", "grasp", "direction n_o", "IK pts", "max err mm");
     for st in &p.steps {
         let direction = format!("({:+.2}, {:+.2}, {:+.2})", st.direction[0], st.direction[1], st.direction[2]);
@@ -18,8 +21,9 @@ pub(super) fn plan_summary(p: &PlanReport, dir: &Path) -> String {
     s
 }
 
-/// The simulation's verdict, one line per step.
-pub(super) fn simulation_summary(simulation: &SimulationReport, rendered_into: Option<&Path>) -> String {
+/// The simulation's verdict, one line per step, and whether each of the
+/// `fixed` parts stayed at its goal.
+pub(super) fn simulation_summary(simulation: &SimulationReport, fixed: &[String], rendered_into: Option<&Path>) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "simulation ({}, {} grasps): {}", simulation.engine, simulation.grasp_model, if simulation.success { "every step verified" } else { "VERIFICATION FAILED" });
     if let Some(t) = simulation.unstable_at_s {
@@ -28,6 +32,11 @@ pub(super) fn simulation_summary(simulation: &SimulationReport, rendered_into: O
     for v in &simulation.steps {
         let touched = if v.transfer_contacts.is_empty() { String::new() } else { format!("  (touched {} in transfer)", v.transfer_contacts.join(", ")) };
         let _ = writeln!(s, "  {:<12} {:>6.2} mm {:>5.2} deg  slip {:>5.2} mm  {}{touched}", v.part, v.position_error_mm, v.orientation_error_deg, v.slip_mm, if v.success { "ok" } else { "FAILED" });
+    }
+    for name in fixed {
+        let disturbed_in: Vec<&str> = simulation.steps.iter().filter(|v| v.disturbed.contains(name)).map(|v| v.part.as_str()).collect();
+        let verdict = if disturbed_in.is_empty() { "fixed, undisturbed".to_string() } else { format!("fixed, DISTURBED during {}", disturbed_in.join(", ")) };
+        let _ = writeln!(s, "  {name:<12} {verdict}");
     }
     if let Some(dir) = rendered_into {
         let _ = writeln!(s, "rendered: {}/frames/*.png, {}/execution.gif", dir.display(), dir.display());

@@ -57,8 +57,10 @@ pub struct PartReport {
     pub pieces_overlap_with: Option<String>,
     pub goal_pose: PoseJson,
     pub start_pose: PoseJson,
-    /// "scene" or "auto".
+    /// "scene", "auto", or "fixed" (held by a fixture: its start is its goal).
     pub start_source: &'static str,
+    /// Held by a fixture at its goal (`fixed = true`): never moved.
+    pub fixed: bool,
 }
 
 /// The distinct contact normals of one part against one obstacle.
@@ -120,7 +122,8 @@ pub fn check_report(scene: &Scene, contacts: &ContactGraph) -> CheckReport {
                 pieces_overlap_with: overlap.map(|o| scene.parts[o.1].name.clone()),
                 goal_pose: PoseJson::from(&p.goal),
                 start_pose: PoseJson::from(&p.start),
-                start_source: if p.start_is_auto { "auto" } else { "scene" },
+                start_source: if p.fixed { "fixed" } else if p.start_is_auto { "auto" } else { "scene" },
+                fixed: p.fixed,
             }
         })
         .collect();

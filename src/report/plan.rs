@@ -36,7 +36,12 @@ pub struct PlanReport {
     pub seed: u64,
     pub graspability: &'static str,
     pub sequence: super::sequence::SequenceReport,
+    /// The order, the fixed parts first.
     pub order: Vec<String>,
+    /// The parts held by a fixture at their goals (scene order): no step
+    /// moves them; they are obstacles from the start.
+    pub fixed_parts: Vec<String>,
+    /// One per moved part, in order.
     pub steps: Vec<StepReport>,
     pub fallbacks: Vec<Fallback>,
     /// SHA-256 of trajectory.csv as written: `kumitate simulate` refuses a
@@ -185,6 +190,7 @@ pub fn plan_report(scene: &Scene, robot: &Robot, sequence: super::sequence::Sequ
         graspability: run.graspability,
         sequence,
         order: plan.order.iter().map(|&i| scene.parts[i].name.clone()).collect(),
+        fixed_parts: scene.parts.iter().filter(|p| p.fixed).map(|p| p.name.clone()).collect(),
         steps,
         fallbacks: plan.fallbacks.clone(),
         trajectory_sha256: digests.trajectory_sha256,

@@ -138,6 +138,10 @@ fn read_steps(plan_path: &Path, doc: &Value, scene: &Scene, robot: &Robot) -> Re
     let mut previous_end: Option<f64> = None;
     for (k, s) in steps.iter().enumerate() {
         let (timing, (start, end)) = read_step(s, k, scene, robot).map_err(|(field, reason)| bad(&field, &reason))?;
+        if scene.parts[timing.part].fixed {
+            let name = &scene.parts[timing.part].name;
+            return Err(bad(&format!("steps[{k}].part"), &format!("part \"{name}\" is fixed in the scene (held by a fixture at its goal): no step moves it")));
+        }
         if let Some(earlier) = placed_by[timing.part].replace(k) {
             let name = &scene.parts[timing.part].name;
             return Err(bad(&format!("steps[{k}].part"), &format!("part \"{name}\" is placed again: steps[{earlier}] already placed it (a plan places each part once)")));

@@ -16,6 +16,8 @@ pub struct SequenceReport {
     pub schema: &'static str,
     pub scene: String,
     pub parts: Vec<String>,
+    /// The fixed parts (held by a fixture), in scene order: every order begins with them.
+    pub fixed_parts: Vec<String>,
     pub search: crate::sequence::Search,
     pub assemblability_mode: crate::sequence::AssemblabilityMode,
     pub repair_directions: bool,
@@ -54,19 +56,22 @@ pub struct FailureCauseReport {
     pub example_reason: String,
 }
 
-/// One order.
+/// One order. A fixed part's step is not evaluated: its `fixed` entry is
+/// true and its stability, graspability, assemblability, case and direction
+/// are null (it takes no part in the score's minima).
 #[derive(Debug, Serialize)]
 pub struct OrderReport {
     pub order: Vec<String>,
+    pub fixed: Vec<bool>,
     pub feasible: bool,
     pub score: f64,
-    pub stability: Vec<f64>,
-    pub graspability: Vec<usize>,
-    pub assemblability: Vec<f64>,
+    pub stability: Vec<Option<f64>>,
+    pub graspability: Vec<Option<usize>>,
+    pub assemblability: Vec<Option<f64>>,
     pub assemblability_case: Vec<Option<&'static str>>,
     /// Per step: contact normals dropped as near-contacts (the free exact sweep moves into them).
     pub near_contacts: Vec<usize>,
-    pub directions: Vec<[f64; 3]>,
+    pub directions: Vec<Option<[f64; 3]>>,
     pub accessible_grasps: Vec<Vec<usize>>,
     pub failed_step: Option<usize>,
     pub failure: Option<String>,
@@ -74,16 +79,19 @@ pub struct OrderReport {
 
 fn order_report(scene: &Scene, o: &OrderResult) -> OrderReport {
     let failed_step = o.failed_step();
+    // A fixed part's values are not evaluated: null.
+    let moved = |s: &&std::sync::Arc<crate::sequence::StepEval>| !s.fixed;
     OrderReport {
         order: o.order.iter().map(|&i| scene.parts[i].name.clone()).collect(),
+        fixed: o.steps.iter().map(|s| s.fixed).collect(),
         feasible: failed_step.is_none() && o.steps.len() == o.order.len(),
         score: round9(o.score),
-        stability: o.steps.iter().map(|s| round9(s.stability)).collect(),
-        graspability: o.steps.iter().map(|s| s.graspability).collect(),
-        assemblability: o.steps.iter().map(|s| round9(s.assemblability)).collect(),
+        stability: o.steps.iter().map(|s| Some(s).filter(moved).map(|s| round9(s.stability))).collect(),
+        graspability: o.steps.iter().map(|s| Some(s).filter(moved).map(|s| s.graspability)).collect(),
+        assemblability: o.steps.iter().map(|s| Some(s).filter(moved).map(|s| round9(s.assemblability))).collect(),
         assemblability_case: o.steps.iter().map(|s| s.case.map(|c| c.letter())).collect(),
         near_contacts: o.steps.iter().map(|s| s.near_contacts).collect(),
-        directions: o.steps.iter().map(|s| rounded(&s.direction)).collect(),
+        directions: o.steps.iter().map(|s| Some(s).filter(moved).map(|s| rounded(&s.direction))).collect(),
         accessible_grasps: o.steps.iter().map(|s| s.accessible.clone()).collect(),
         failed_step,
         failure: failed_step.and_then(|k| {
@@ -99,6 +107,7 @@ pub fn sequence_report(scene: &Scene, r: &SequenceResult) -> SequenceReport {
         schema: SEQUENCE_SCHEMA,
         scene: scene.name.clone(),
         parts: scene.parts.iter().map(|p| p.name.clone()).collect(),
+        fixed_parts: scene.parts.iter().filter(|p| p.fixed).map(|p| p.name.clone()).collect(),
         search: r.search,
         assemblability_mode: r.options.assemblability,
         repair_directions: r.options.repair_directions,
@@ -140,10 +149,14 @@ fn optimal_rows(report: &SequenceReport) -> Vec<bool> {
     report.orders.iter().map(|o| listed.contains(&o.order) || unlisted_tie(o)).collect()
 }
 
-fn cell_minimum(values: &[f64], k: usize) -> bool {
-    let m = values.iter().copied().fold(f64::INFINITY, f64::min);
-    values[k] == m
+/// Whether step `k`'s value is its row's minimum (a fixed part's, None, never is).
+fn cell_minimum(values: &[Option<f64>], k: usize) -> bool {
+    let m = values.iter().flatten().copied().fold(f64::INFINITY, f64::min);
+    values[k] == Some(m)
 }
+
+/// The label of a fixed part's step in the tables.
+const FIXED_LABEL: &str = "fixed";
 
 /// Each step's entry of a table row: a value (right-aligned) and a suffix
 /// (the case, the minimum's mark).
@@ -165,16 +178,17 @@ fn table_rows(report: &SequenceReport) -> Vec<Row> {
         .iter()
         .zip(optimal_rows(report))
         .map(|(o, optimal)| {
-            let mark = |values: &[f64], k: usize| (if o.feasible && cell_minimum(values, k) { "*" } else { " " }).to_string();
-            let g: Vec<f64> = o.graspability.iter().map(|&v| v as f64).collect();
+            let mark = |values: &[Option<f64>], k: usize| (if o.feasible && cell_minimum(values, k) { "*" } else { " " }).to_string();
+            let g: Vec<Option<f64>> = o.graspability.iter().map(|v| v.map(|v| v as f64)).collect();
+            let or_fixed = |v: Option<String>| v.unwrap_or_else(|| FIXED_LABEL.to_string());
             Row {
                 optimal,
                 order: o.order.join(" "),
                 qualities: [
-                    (0..o.stability.len()).map(|k| (format!("{:.2}", o.stability[k]), mark(&o.stability, k))).collect(),
-                    (0..g.len()).map(|k| (o.graspability[k].to_string(), mark(&g, k))).collect(),
+                    (0..o.stability.len()).map(|k| (or_fixed(o.stability[k].map(|v| format!("{v:.2}"))), mark(&o.stability, k))).collect(),
+                    (0..g.len()).map(|k| (or_fixed(o.graspability[k].map(|v| v.to_string())), mark(&g, k))).collect(),
                     (0..o.assemblability.len())
-                        .map(|k| (value(o.assemblability[k]), format!("{}{}", o.assemblability_case[k].map(|c| format!("({c})")).unwrap_or_default(), mark(&o.assemblability, k))))
+                        .map(|k| (or_fixed(o.assemblability[k].map(value)), format!("{}{}", o.assemblability_case[k].map(|c| format!("({c})")).unwrap_or_default(), mark(&o.assemblability, k))))
                         .collect(),
                 ],
                 tail: if o.feasible { format!("score {:.2}", o.score) } else { o.failure.clone().unwrap_or_default() },
@@ -190,7 +204,8 @@ fn table_rows(report: &SequenceReport) -> Vec<Row> {
 pub fn sequence_text(report: &SequenceReport) -> String {
     let mut s = String::new();
     let n = report.parts.len();
-    let _ = writeln!(s, "scene {}: {} parts, {} orders, search {:?}, {} evaluations, {:.1} ms", report.scene, n, report.orders_total, report.search, report.evaluations, report.elapsed_ms);
+    let fixed = if report.fixed_parts.is_empty() { String::new() } else { format!(" (fixed first: {})", report.fixed_parts.join(", ")) };
+    let _ = writeln!(s, "scene {}: {} parts{fixed}, {} orders, search {:?}, {} evaluations, {:.1} ms", report.scene, n, report.orders_total, report.search, report.evaluations, report.elapsed_ms);
     let rows = table_rows(report);
     let headers = ["stability (rad)", "graspability", "assemblability (case)"];
     // Widths of the values and suffixes of step k in quality q, then of each quality's column.
@@ -265,11 +280,12 @@ pub fn sequence_svg(report: &SequenceReport) -> String {
             let _ = writeln!(b, r##"<rect x="4" y="{y}" width="{:.0}" height="{row_h}" fill="#fff3a0"/>"##, width - 8.0);
         }
         let _ = writeln!(b, r#"<text x="10" y="{:.0}" font-size="12">{}</text>"#, y + 15.0, escape(&o.order.join(" ← ")));
-        let g: Vec<f64> = o.graspability.iter().map(|&v| v as f64).collect();
+        let g: Vec<Option<f64>> = o.graspability.iter().map(|v| v.map(|v| v as f64)).collect();
+        let label = |v: Option<String>| v.unwrap_or_else(|| FIXED_LABEL.to_string());
         for (x0, values, labels) in [
-            (x_s, o.stability.clone(), o.stability.iter().map(|v| format!("{v:.2}")).collect::<Vec<_>>()),
-            (x_g, g.clone(), o.graspability.iter().map(|v| v.to_string()).collect()),
-            (x_a, o.assemblability.clone(), (0..o.assemblability.len()).map(|k| format!("{}{}", o.assemblability[k], o.assemblability_case[k].map(|c| format!(" {c}")).unwrap_or_default())).collect()),
+            (x_s, o.stability.clone(), o.stability.iter().map(|v| label(v.map(|v| format!("{v:.2}")))).collect::<Vec<_>>()),
+            (x_g, g.clone(), o.graspability.iter().map(|v| label(v.map(|v| v.to_string()))).collect()),
+            (x_a, o.assemblability.clone(), (0..o.assemblability.len()).map(|k| label(o.assemblability[k].map(|v| format!("{v}{}", o.assemblability_case[k].map(|c| format!(" {c}")).unwrap_or_default())))).collect()),
         ] {
             for k in 0..values.len() {
                 let x = x0 + col * k as f64;
@@ -277,7 +293,7 @@ pub fn sequence_svg(report: &SequenceReport) -> String {
                 if o.feasible && cell_minimum(&values, k) {
                     let _ = writeln!(b, r##"<rect x="{:.0}" y="{:.0}" width="{:.0}" height="{:.0}" fill="none" stroke="#d00" stroke-width="1.5"/>"##, x - 3.0, y + 2.0, col - 6.0, row_h - 4.0);
                 }
-                let fill = if failed && values[k] == 0.0 { "#d00" } else { "#222" };
+                let fill = if failed && values[k] == Some(0.0) { "#d00" } else if values[k].is_none() { "#777" } else { "#222" };
                 let _ = writeln!(b, r#"<text x="{x:.0}" y="{:.0}" font-size="12" fill="{fill}">{}</text>"#, y + 15.0, escape(&labels[k]));
             }
         }
@@ -300,6 +316,11 @@ fn table_footer(report: &SequenceReport) -> String {
         for c in &d.by_cause {
             let after = if c.example_placed.is_empty() { "first".to_string() } else { format!("after {}", c.example_placed.join(", ")) };
             let _ = writeln!(s, "  {} {} failures, e.g. {} {after}: {}", c.count, c.quality, c.example_part, c.example_reason);
+        }
+        // A first part the hand cannot take from the assembly (too wide, flat on
+        // the table) is often held by a fixture in practice.
+        for c in d.by_cause.iter().filter(|c| c.quality == "graspability" && c.example_placed.is_empty() && report.fixed_parts.is_empty()) {
+            let _ = writeln!(s, "  hint: if a fixture holds {} on the table, declare it `fixed = true` in its [[part]] (docs/scene.md)", c.example_part);
         }
     } else {
         let shown = if report.optimal_truncated { format!("{}, showing {}", report.optimal_count, report.optimal.len()) } else { report.optimal_count.to_string() };

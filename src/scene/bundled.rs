@@ -6,18 +6,20 @@ use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 
 /// The seed scenes' files: path relative to the scenes folder, content.
-const FILES: [(&str, &[u8]); 7] = [
+const FILES: [(&str, &[u8]); 8] = [
     ("soma3.toml", include_bytes!("../../scenes/soma3.toml")),
     ("soma4.toml", include_bytes!("../../scenes/soma4.toml")),
     ("soma5.toml", include_bytes!("../../scenes/soma5.toml")),
     ("switch.toml", include_bytes!("../../scenes/switch.toml")),
+    ("fixture.toml", include_bytes!("../../scenes/fixture.toml")),
     ("meshes/switch_base.stl", include_bytes!("../../scenes/meshes/switch_base.stl")),
     ("meshes/switch_button.stl", include_bytes!("../../scenes/meshes/switch_button.stl")),
     ("meshes/switch_capacitor.stl", include_bytes!("../../scenes/meshes/switch_capacitor.stl")),
 ];
 
 /// Writes the seed scenes into `dir` (replacing files of the same name) and
-/// returns `dir`: soma3.toml, soma4.toml, soma5.toml, switch.toml, meshes/.
+/// returns `dir`: soma3.toml, soma4.toml, soma5.toml, switch.toml,
+/// fixture.toml, meshes/.
 pub fn write_seed_scenes(dir: &Path) -> Result<PathBuf> {
     for (name, bytes) in FILES {
         let path = dir.join(name);

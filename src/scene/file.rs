@@ -101,6 +101,9 @@ pub struct PartSection {
     pub mass: Option<f64>,
     #[serde(default)]
     pub start: Option<PoseSection>,
+    /// Held by a fixture at its goal on the table: never grasped or moved.
+    #[serde(default)]
+    pub fixed: Option<bool>,
     #[serde(default)]
     pub color: Option<String>,
 }

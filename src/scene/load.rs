@@ -235,6 +235,7 @@ impl Loader<'_> {
         })?;
         warnings.extend(unit_warnings.iter().cloned());
         let graph = super::ContactGraph::build(&scene);
+        self.check_fixed_parts(&scene, &graph)?;
         for (i, part) in scene.parts.iter().enumerate() {
             if graph.touches_nothing(i) {
                 warnings.push(format!("part \"{}\" touches neither the table nor another part in the assembly", part.name));
@@ -255,7 +256,7 @@ impl Loader<'_> {
     fn check_start_poses(&self, scene: &Scene) -> Result<()> {
         let tolerance = scene.planner.contact_tolerance;
         let table = &scene.table;
-        let placed: Vec<(usize, &Part)> = scene.parts.iter().enumerate().filter(|(_, p)| !p.start_is_auto).collect();
+        let placed: Vec<(usize, &Part)> = scene.parts.iter().enumerate().filter(|(_, p)| !p.start_is_auto && !p.fixed).collect();
         for &(i, part) in &placed {
             let field = format!("part[{i}].start");
             let world: Vec<_> = part.solid.surface.vertices.iter().map(|v| part.start * v).collect();
@@ -287,6 +288,27 @@ impl Loader<'_> {
                     return Err(self.err(field, format!("the start poses of \"{}\" and \"{}\" overlap by {:.2} mm", part.name, other.name, mm(p.depth))));
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// A fixed part is held by a fixture on the table: it must touch the table
+    /// at its goal (a contact in the contact graph), and some part must be
+    /// left to assemble.
+    fn check_fixed_parts(&self, scene: &Scene, graph: &super::ContactGraph) -> Result<()> {
+        for (i, part) in scene.parts.iter().enumerate().filter(|(_, p)| p.fixed) {
+            if graph.with_table(i).is_empty() {
+                let lowest = part.solid.surface.vertices.iter().map(|v| (part.goal * v).z).fold(f64::INFINITY, f64::min);
+                let reason = format!(
+                    "part \"{}\" is fixed but does not rest on the table in the assembly (its lowest point is {:.2} mm above the table top): a fixture holds a fixed part on the table",
+                    part.name,
+                    (lowest - scene.table.height) * 1e3
+                );
+                return Err(self.err(format!("part[{i}].fixed"), reason));
+            }
+        }
+        if scene.parts.iter().all(|p| p.fixed) {
+            return Err(self.err("part", "every part is fixed: there is nothing to assemble (at least one part must not be fixed)"));
         }
         Ok(())
     }
@@ -419,19 +441,26 @@ impl Loader<'_> {
         };
         let (density, mass) = self.density_and_mass(i, s, &solid)?;
         let local = s.pose.as_ref().map(|p| self.pose(&field("pose"), p)).transpose()?.unwrap_or_else(Pose::identity);
+        let fixed = s.fixed.unwrap_or(false);
+        if fixed && s.start.is_some() {
+            return Err(self.err(field("start"), format!("part \"{}\" is fixed (held by a fixture at its goal on the table, never moved), so it has no start pose: remove `start` or `fixed`", s.name)));
+        }
         let start = s.start.as_ref().map(|p| self.pose(&field("start"), p)).transpose()?;
         let color = match &s.color {
             Some(c) if is_hex_color(c) => c.clone(),
             Some(c) => return Err(self.err(field("color"), format!("\"{c}\" is not a colour of the form \"#rrggbb\""))),
             None => PALETTE[i % PALETTE.len()].to_string(),
         };
+        let goal = assembly * local;
         Ok(Part {
             name: s.name.clone(),
             solid,
             source,
-            goal: assembly * local,
-            start_is_auto: start.is_none(),
-            start: start.unwrap_or_else(Pose::identity),
+            goal,
+            // A fixed part waits nowhere: it is at its goal from the start.
+            start_is_auto: start.is_none() && !fixed,
+            start: if fixed { goal } else { start.unwrap_or_else(Pose::identity) },
+            fixed,
             density,
             mass,
             color,

@@ -62,10 +62,14 @@ pub struct Part {
     pub source: PartSource,
     /// Pose in the finished assembly (assembly pose * part pose).
     pub goal: Pose,
-    /// Waiting pose on the table before it is picked.
+    /// Waiting pose on the table before it is picked (a fixed part's is its goal).
     pub start: Pose,
     /// True when `start` was laid out automatically.
     pub start_is_auto: bool,
+    /// Held by a fixture at its goal on the table (`fixed = true`): never
+    /// grasped or moved, placed before every other part, an obstacle from
+    /// the start.
+    pub fixed: bool,
     /// kg/m^3.
     pub density: f64,
     /// kg.
@@ -154,5 +158,11 @@ impl Scene {
     /// The index of the part called `name`.
     pub fn part_index(&self, name: &str) -> Option<usize> {
         self.parts.iter().position(|p| p.name == name)
+    }
+
+    /// The indices of the fixed parts, in scene order: the initial
+    /// sub-assembly every order starts with.
+    pub fn fixed_parts(&self) -> Vec<usize> {
+        (0..self.parts.len()).filter(|&i| self.parts[i].fixed).collect()
     }
 }

@@ -77,12 +77,36 @@ pub struct StepEval {
     /// Contact normals that `direction` moves into although its exact sweep is
     /// free: near-contacts, left out of `case` (0 in the paper's situation).
     pub near_contacts: usize,
+    /// The part is fixed (held by a fixture at its goal): nothing was
+    /// evaluated, the step is feasible and takes no part in the minima.
+    pub fixed: bool,
 }
 
 impl StepEval {
     /// True when all three qualities are positive.
     pub fn feasible(&self) -> bool {
         self.failure.is_none()
+    }
+
+    /// The step of a fixed part: feasible, no qualities (zeros, no case, no
+    /// direction), left out of the score's minima.
+    pub fn fixed() -> StepEval {
+        StepEval { fixed: true, ..StepEval::empty() }
+    }
+
+    fn empty() -> StepEval {
+        StepEval {
+            stability: 0.0,
+            graspability: 0,
+            accessible: Vec::new(),
+            assemblability: 0.0,
+            case: None,
+            direction: Vec3::zeros(),
+            failure: None,
+            failed_quality: None,
+            near_contacts: 0,
+            fixed: false,
+        }
     }
 
     fn failed(mut self, quality: &'static str, reason: String) -> StepEval {
@@ -120,20 +144,14 @@ impl Evaluator<'_> {
 
     /// Evaluates placing part `j` onto the set `placed` (bit i = part i):
     /// stability, then graspability, then assemblability; the first that
-    /// fails ends the evaluation with its reason.
+    /// fails ends the evaluation with its reason. A fixed part is not
+    /// evaluated: its fixture holds it ([`StepEval::fixed`]).
     pub fn evaluate(&self, placed: u64, j: usize) -> StepEval {
+        if self.scene.parts[j].fixed {
+            return StepEval::fixed();
+        }
         let base = self.placed(placed);
-        let mut eval = StepEval {
-            stability: 0.0,
-            graspability: 0,
-            accessible: Vec::new(),
-            assemblability: 0.0,
-            case: None,
-            direction: Vec3::zeros(),
-            failure: None,
-            failed_quality: None,
-            near_contacts: 0,
-        };
+        let mut eval = StepEval::empty();
         if let Err(reason) = self.evaluate_stability(&base, j, &mut eval) {
             return eval.failed("stability", reason);
         }
@@ -157,7 +175,8 @@ impl Evaluator<'_> {
         if let Some(reason) = s.failure {
             return Err(reason);
         }
-        if self.options.whole_stability {
+        // A sub-assembly with a fixed part stands in its fixture.
+        if self.options.whole_stability && !base.iter().any(|&i| self.scene.parts[i].fixed) {
             if let Some(reason) = self.whole_instability(base, j) {
                 return Err(reason);
             }

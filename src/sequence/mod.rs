@@ -175,8 +175,10 @@ pub fn plan_with_reachability(
         Search::Subsets => search::subsets_until(&evaluator, deadline).map_err(crate::Error::Infeasible)?,
         Search::Permutations => search::permutations(&evaluator, deadline).map_err(crate::Error::Infeasible)?,
     };
-    let orders_total: u128 = (1..=n as u128).product();
-    let orders = list_orders(n, &found.memo, &found.optimal, found.best, orders_total);
+    // Orders begin with the fixed parts in scene order: only the others are permuted.
+    let fixed = scene.fixed_parts();
+    let orders_total: u128 = (1..=(n - fixed.len()) as u128).product();
+    let orders = list_orders(n, &fixed, &found.memo, &found.optimal, found.best, orders_total);
     Ok(SequenceResult {
         search,
         options,
@@ -191,17 +193,19 @@ pub fn plan_with_reachability(
     })
 }
 
-/// Lists orders from the memo without evaluating anything: all of them when
-/// `total` <= [`LIST_ALL_ORDERS_UP_TO`], else the listed `optimal` ones and
-/// the best others found by a bounded walk. Never more than that, however
-/// many orders tie (the unlisted ties are counted elsewhere).
-fn list_orders(n: usize, memo: &Memo, optimal: &[Vec<usize>], best: f64, total: u128) -> Vec<OrderResult> {
+/// Lists orders from the memo without evaluating anything: all of them (the
+/// `fixed` parts first, then every permutation of the others) when `total`
+/// <= [`LIST_ALL_ORDERS_UP_TO`], else the listed `optimal` ones and the best
+/// others found by a bounded walk. Never more than that, however many orders
+/// tie (the unlisted ties are counted elsewhere).
+fn list_orders(n: usize, fixed: &[usize], memo: &Memo, optimal: &[Vec<usize>], best: f64, total: u128) -> Vec<OrderResult> {
     let mut out = Vec::new();
     if total <= LIST_ALL_ORDERS_UP_TO as u128 {
-        let mut order: Vec<usize> = (0..n).collect();
+        let mut order: Vec<usize> = fixed.to_vec();
+        order.extend((0..n).filter(|i| !fixed.contains(i)));
         loop {
             out.push(order_result(&order, memo));
-            if !search::next_permutation(&mut order) {
+            if !search::next_permutation(&mut order[fixed.len()..]) {
                 break;
             }
         }

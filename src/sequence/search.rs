@@ -51,19 +51,41 @@ pub struct SearchResult {
     pub memo: Memo,
 }
 
-/// The score of per-step values: min(S) * min(G) * min(A).
+/// The score of per-step values: min(S) * min(G) * min(A) over the steps of
+/// parts that are moved (a fixed part's step takes no part; 0 without any).
 pub fn score(steps: &[&StepEval]) -> f64 {
-    if steps.iter().any(|s| !s.feasible()) || steps.is_empty() {
+    if steps.iter().any(|s| !s.feasible()) || steps.iter().all(|s| s.fixed) {
         return 0.0;
     }
-    let (s, g, a) = minima(steps);
-    s * g * a
+    product(&steps.iter().fold(NO_STEP, |m, e| with_step(m, e)))
 }
 
-fn minima(steps: &[&StepEval]) -> (f64, f64, f64) {
-    steps.iter().fold((f64::INFINITY, f64::INFINITY, f64::INFINITY), |(s, g, a), e| {
-        (s.min(e.stability), g.min(e.graspability as f64), a.min(e.assemblability))
-    })
+/// The running minima after step `e` (unchanged by a fixed part's step).
+fn with_step(m: Minima, e: &StepEval) -> Minima {
+    if e.fixed {
+        return m;
+    }
+    (m.0.min(e.stability), m.1.min(e.graspability as f64), m.2.min(e.assemblability))
+}
+
+/// The fixed parts of the evaluator's scene in scene order (every order's
+/// prefix) and their set.
+fn fixed_prefix(evaluator: &Evaluator) -> (Vec<usize>, u64) {
+    let fixed = evaluator.scene.fixed_parts();
+    let set = fixed.iter().fold(0u64, |set, &i| set | (1 << i));
+    (fixed, set)
+}
+
+/// The memo entries of the fixed prefix: each fixed part placed onto the
+/// fixed parts before it, not evaluated ([`StepEval::fixed`]).
+fn fixed_steps(fixed: &[usize]) -> Memo {
+    let mut memo = Memo::new();
+    let mut placed = 0u64;
+    for &i in fixed {
+        memo.insert((placed, i), Arc::new(StepEval::fixed()));
+        placed |= 1 << i;
+    }
+    memo
 }
 
 /// True when two scores tie within [`TIE_TOLERANCE`] (relative).
@@ -74,7 +96,10 @@ pub fn ties(a: f64, b: f64) -> bool {
 /// The paper's Alg. 1: all n! orders with progressive removal of infeasible prefixes.
 pub fn permutations(evaluator: &Evaluator, deadline: Option<std::time::Instant>) -> Result<SearchResult, String> {
     let n = evaluator.scene.parts.len();
-    let mut order: Vec<usize> = (0..n).collect();
+    // The fixed parts first, then every permutation of the others.
+    let (mut order, fixed_set) = fixed_prefix(evaluator);
+    let f = order.len();
+    order.extend((0..n).filter(|i| fixed_set & (1 << i) == 0));
     let mut best = 0.0;
     let mut ties_found = Ties::new(evaluator.options.max_orders);
     let mut evaluations = 0;
@@ -91,7 +116,7 @@ pub fn permutations(evaluator: &Evaluator, deadline: Option<std::time::Instant>)
             let mut placed = 0u64;
             for (k, &j) in order.iter().enumerate() {
                 let e = Arc::new(evaluator.evaluate(placed, j));
-                evaluations += 1;
+                evaluations += usize::from(!e.fixed);
                 memo.entry((placed, j)).or_insert_with(|| e.clone());
                 let feasible = e.feasible();
                 steps.push(e);
@@ -112,7 +137,7 @@ pub fn permutations(evaluator: &Evaluator, deadline: Option<std::time::Instant>)
                 }
             }
         }
-        if !next_permutation(&mut order) {
+        if !next_permutation(&mut order[f..]) {
             break;
         }
     }
@@ -172,11 +197,13 @@ pub fn subsets(evaluator: &Evaluator) -> SearchResult {
 pub fn subsets_until(evaluator: &Evaluator, deadline: Option<std::time::Instant>) -> Result<SearchResult, String> {
     let n = evaluator.scene.parts.len();
     let full: u64 = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
+    // The search starts from the fixed parts, placed and not evaluated.
+    let (fixed, fixed_set) = fixed_prefix(evaluator);
     let mut fronts: HashMap<u64, Vec<FrontEntry>> = HashMap::new();
-    fronts.insert(0, vec![FrontEntry { minima: (f64::INFINITY, f64::INFINITY, f64::INFINITY) }]);
-    let mut memo = Memo::new();
-    let mut layer: Vec<u64> = vec![0];
-    for done in 0..n {
+    fronts.insert(fixed_set, vec![FrontEntry { minima: NO_STEP }]);
+    let mut memo = fixed_steps(&fixed);
+    let mut layer: Vec<u64> = vec![fixed_set];
+    for done in fixed.len()..n {
         if deadline.is_some_and(|d| std::time::Instant::now() > d) {
             return Err(format!("time limit reached in the sequence search after {done} of {n} subset layers"));
         }
@@ -196,14 +223,13 @@ pub fn subsets_until(evaluator: &Evaluator, deadline: Option<std::time::Instant>
                 Vec::new()
             });
             for src in &sources {
-                let m = (src.minima.0.min(e.stability), src.minima.1.min(e.graspability as f64), src.minima.2.min(e.assemblability));
-                insert_pareto(front, m);
+                insert_pareto(front, with_step(src.minima, &e));
             }
         }
         next.sort_unstable();
         layer = next;
     }
-    let evaluations = memo.len();
+    let evaluations = memo.len() - fixed.len();
     let Some(final_front) = fronts.get(&full) else {
         return Ok(SearchResult { best: 0.0, optimal: Vec::new(), optimal_count: 0, evaluations, memo });
     };
@@ -248,7 +274,7 @@ impl OptimalPaths<'_> {
             return None;
         }
         let e = self.memo.get(&(placed, j)).filter(|e| e.feasible())?;
-        let m = (minima.0.min(e.stability), minima.1.min(e.graspability as f64), minima.2.min(e.assemblability));
+        let m = with_step(minima, e);
         let bound = product(&m);
         (!(bound < self.best && !ties(bound, self.best))).then_some(m)
     }

@@ -37,7 +37,7 @@ pub struct StepVerdict {
     pub held: bool,
     pub slip_mm: f64,
     pub stable_after_release: bool,
-    /// Earlier parts moved more than 2 mm from their goals during this step.
+    /// Fixed parts and earlier parts moved more than 2 mm from their goals during this step.
     pub disturbed: Vec<String>,
     /// Bodies other than the holding fingers that the part touched during
     /// its transfer (MuJoCo body names; "world" is the table): empty for a
@@ -382,8 +382,9 @@ impl<'a> Execution<'a> {
         let (dp, dr) = pose_error(&now, &part.goal);
         let moved = self.at_release[s].map(|r| pose_error(&r, &now)).unwrap_or((f64::INFINITY, f64::INFINITY));
         let mut disturbed = Vec::new();
-        for earlier in &self.timings[..s] {
-            let e = &self.scene.parts[earlier.part];
+        // The fixed parts, then the parts placed before this step.
+        let fixed = self.scene.parts.iter().filter(|p| p.fixed);
+        for e in fixed.chain(self.timings[..s].iter().map(|t| &self.scene.parts[t.part])) {
             if pose_error(&self.sim.body_pose(&part_body(&e.name))?, &e.goal).0 > POSITION_TOLERANCE {
                 disturbed.push(e.name.clone());
             }

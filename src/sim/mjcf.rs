@@ -2,7 +2,7 @@
 //! limits, collision geoms, position actuators, force-limited fingers), the
 //! table, and every part as a free body made of its boxes (exact for
 //! orthogonal solids, inside the surface otherwise), with the mass and inertia
-//! of its true mesh.
+//! of its true mesh; a fixed part as a static body at its goal.
 //! Contact settings follow docs/motion.md (MuJoCo 2.2.2 friction grasps).
 
 use crate::math::{quat_wxyz, Pose, Rotation, Vec3};
@@ -77,7 +77,7 @@ pub fn write_mjcf(scene: &Scene, robot: &Robot, q0: &[f64]) -> String {
     let _ = writeln!(body, r#"    <body name="{}" {}>"#, m.links[0].name, pose_attrs(&scene.robot.base));
     robot_body(robot, q0, 0, 3, &mut assets, &mut body);
     let _ = writeln!(body, "    </body>");
-    // Parts at their waiting poses.
+    // Parts at their waiting poses, fixed parts at their goals.
     for p in &scene.parts {
         part_xml(p, &mut assets, &mut body);
     }
@@ -150,10 +150,15 @@ fn link_geoms(robot: &Robot, link: usize, pad: &str, assets: &mut String, out: &
 }
 
 /// A part: a free body at its waiting pose with the true mesh's inertia and
-/// its convex pieces as geoms.
+/// its convex pieces as geoms. A fixed part is a static body (no joint: part
+/// of the world, as rigid as its fixture) at its goal.
 fn part_xml(p: &crate::scene::Part, assets: &mut String, body: &mut String) {
-    let _ = writeln!(body, r#"    <body name="{}" {}>"#, part_body(&p.name), pose_attrs(&p.start));
-    let _ = writeln!(body, "      <freejoint/>");
+    if p.fixed {
+        let _ = writeln!(body, r#"    <body name="{}" {}>"#, part_body(&p.name), pose_attrs(&p.goal));
+    } else {
+        let _ = writeln!(body, r#"    <body name="{}" {}>"#, part_body(&p.name), pose_attrs(&p.start));
+        let _ = writeln!(body, "      <freejoint/>");
+    }
     // Mass and inertia of the true mesh: inner boxes miss a few per cent of it.
     let com = p.solid.unit_mass.center_of_mass;
     let i = p.solid.unit_mass.inertia * p.density;
