@@ -788,6 +788,36 @@ fn start_poses_must_rest_on_the_table_clear_of_everything() {
     load_as(&dir, "fine.toml", &waiting("{ xyz = [450.0, -250.0, 800.0] }", Some("[450.0, 250.0, 800.0]"))).unwrap_or_else(|e| panic!("{e}"));
 }
 
+// ---------------------------------------------------------------- fixed parts
+
+#[test]
+fn fixed_parts_must_rest_on_the_table_have_no_start_and_be_booleans() {
+    let dir = scratch("fixed_parts");
+    // The cube `a` fixed, plus `extra` (TOML lines of part a), plus parts after it.
+    let fixed = |extra: &str, after: &str| scene_text(&format!("{}fixed = true\n{extra}{after}", CUBE));
+    let on_a = "\n[[part]]\nname = \"b\"\npolycube = { cube = 30.0, cells = [[0, 0, 1]] }\ndensity = 700.0\n";
+    let floating = CUBE.replace("density = 700.0", "pose = { xyz = [0.0, 0.0, 5.0] }\ndensity = 700.0");
+    let on_top = format!("{CUBE}\n[[part]]\nname = \"top\"\npolycube = {{ cube = 30.0, cells = [[0, 0, 1]] }}\ndensity = 700.0\nfixed = true\n");
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        ("fixed_with_start.toml", fixed("start = { xyz = [450.0, -250.0, 800.0] }\n", on_a), vec!["part[0].start", "\"a\" is fixed", "no start pose"]),
+        ("fixed_floating.toml", scene_text(&format!("{floating}fixed = true\n")), vec!["part[0].fixed", "\"a\" is fixed but does not rest on the table", "5.00 mm above", "fixture"]),
+        ("fixed_on_a_part.toml", scene_text(&on_top), vec!["part[1].fixed", "\"top\"", "30.00 mm above"]),
+        ("fixed_yes.toml", scene_text(&format!("{CUBE}fixed = \"yes\"\n{on_a}")), vec!["line ", "fixed = \"yes\"", "expected a boolean"]),
+        ("all_fixed.toml", fixed("", ""), vec!["part", "every part is fixed", "nothing to assemble"]),
+    ];
+    for (name, text, needles) in cases {
+        let mut all = vec![name];
+        all.extend(needles.iter().copied());
+        expect_input(load_as(&dir, name, &text), &all);
+        // The command line: exit 2, the file and the reason, no panic.
+        std::fs::write(dir.join(name), &text).unwrap();
+        assert_bad_input(&kumitate(&["check", dir.join(name).to_str().unwrap()]), name, &needles[..1]);
+    }
+    // A fixed cube on the table with a cube on it: fine.
+    let scene = load_as(&dir, "fine.toml", &fixed("", on_a)).unwrap_or_else(|e| panic!("{e}"));
+    assert!(scene.parts[0].fixed && !scene.parts[1].fixed);
+}
+
 #[test]
 fn a_robot_whose_arms_or_hands_kumitate_cannot_drive_is_refused_at_load() {
     // kumitate drives a left and a right arm, each with a two-finger hand

@@ -29,3 +29,4 @@ mod architecture;
 mod real_geometry;
 mod bench_log;
 mod native_errors;
+mod fixed_parts;

@@ -76,3 +76,19 @@ fn switch_middle_capacitor_after_both_neighbours_has_fewer_grasps() {
     let (max_after, min_before) = (after_both.iter().max().unwrap(), before_both.iter().min().unwrap());
     assert!(max_after < min_before, "middle capacitor: {max_after} grasps after both neighbours vs {min_before} before them");
 }
+
+#[test]
+fn fixture_base_first_posts_in_either_order_bar_last() {
+    // The 90 mm base, wider than the stroke, is held by a fixture: it is
+    // placed first in every order and not scored; the two posts tie; the bar
+    // bridges them last (on either post alone its centre of mass is on the edge).
+    let (scene, r) = plan("fixture");
+    assert!(r.best > 0.0);
+    assert_eq!(r.orders_total, 6, "the base is not permuted");
+    let optima: Vec<Vec<String>> = r.optimal.iter().map(|o| names(&scene, o)).collect();
+    assert_eq!(optima, [["base", "post_left", "post_right", "bar"], ["base", "post_right", "post_left", "bar"]]);
+    for o in &r.orders {
+        assert_eq!(scene.parts[o.order[0]].name, "base");
+        assert!(o.steps[0].fixed && o.steps[0].feasible());
+    }
+}

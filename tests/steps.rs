@@ -26,7 +26,7 @@ fn plan(name: &str, seed: u64) -> (kumitate::scene::Scene, Arc<Robot>, kumitate:
 
 fn check_scene(name: &str) {
     let (scene, robot, motion) = plan(name, 0);
-    assert_eq!(motion.steps.len(), scene.parts.len(), "{name}: every part gets a step");
+    assert_eq!(motion.steps.len(), scene.parts.iter().filter(|p| !p.fixed).count(), "{name}: every part but the fixed ones gets a step");
     let table = Obstacle::table(scene.table.height, scene.table.center, scene.table.size);
     for step in &motion.steps {
         let part = &scene.parts[step.part];
@@ -95,6 +95,11 @@ fn soma5_plans_with_ik_feasible_collision_free_motion() {
 #[test]
 fn switch_plans_with_ik_feasible_collision_free_motion() {
     check_scene("switch");
+}
+
+#[test]
+fn fixture_plans_with_ik_feasible_collision_free_motion() {
+    check_scene("fixture");
 }
 
 #[test]
