@@ -224,7 +224,7 @@ fn an_assembly_out_of_reach_exits_1_with_unreachable_steps_and_poses() {
 
 #[test]
 fn every_seed_scene_plans_end_to_end_and_verifies_in_simulation() {
-    for scene in ["soma4", "soma5", "switch"] {
+    for scene in ["soma4", "soma5", "switch", "fixture"] {
         let dir = out_dir(&format!("seed-{scene}"));
         let out = kumitate(&["plan", &format!("scenes/{scene}.toml"), "-o", dir.to_str().unwrap(), "--quiet"]);
         assert!(out.status.success(), "{scene}: exit {:?}\n{}", out.status.code(), String::from_utf8_lossy(&out.stderr));
