@@ -267,8 +267,10 @@ fn compare_searches(label: &str, p: &Planned) -> f64 {
     for (key, e) in &sub.memo {
         assert_eq!(**e, *perm.memo[key], "{label}: step {key:?} evaluated differently");
     }
-    assert_eq!(sub.evaluations, sub.memo.len());
-    assert!(perm.evaluations >= perm.memo.len());
+    // The memo also holds the steps of fixed parts, which are not evaluations.
+    let evaluated = |m: &search::Memo| m.values().filter(|e| !e.fixed).count();
+    assert_eq!(sub.evaluations, evaluated(&sub.memo));
+    assert!(perm.evaluations >= evaluated(&perm.memo));
     // The reference search counts its ties one by one.
     assert_eq!(subsets.optimal_count, permutations.optimal_count, "{label}: tie counts differ (best {})", subsets.best);
     assert_eq!(subsets.optimal.len() as u128, subsets.optimal_count.min(DEFAULT_MAX_ORDERS as u128), "{label}: the first max_orders ties are listed");

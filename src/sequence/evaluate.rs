@@ -91,10 +91,6 @@ impl StepEval {
     /// The step of a fixed part: feasible, no qualities (zeros, no case, no
     /// direction), left out of the score's minima.
     pub fn fixed() -> StepEval {
-        StepEval { fixed: true, ..StepEval::empty() }
-    }
-
-    fn empty() -> StepEval {
         StepEval {
             stability: 0.0,
             graspability: 0,
@@ -105,7 +101,7 @@ impl StepEval {
             failure: None,
             failed_quality: None,
             near_contacts: 0,
-            fixed: false,
+            fixed: true,
         }
     }
 
@@ -151,7 +147,18 @@ impl Evaluator<'_> {
             return StepEval::fixed();
         }
         let base = self.placed(placed);
-        let mut eval = StepEval::empty();
+        let mut eval = StepEval {
+            stability: 0.0,
+            graspability: 0,
+            accessible: Vec::new(),
+            assemblability: 0.0,
+            case: None,
+            direction: Vec3::zeros(),
+            failure: None,
+            failed_quality: None,
+            near_contacts: 0,
+            fixed: false,
+        };
         if let Err(reason) = self.evaluate_stability(&base, j, &mut eval) {
             return eval.failed("stability", reason);
         }
