@@ -138,8 +138,8 @@ enum Command {
     },
     /// A robot model: joints, limits, arm groups, TCPs; with --fk, every link's world pose.
     Robot {
-        /// The robot.toml (default: the bundled dual-arm robot).
-        model: Option<PathBuf>,
+        /// A bundled robot's name (nextage, ur5e_cell) or a robot.toml (default: the bundled NEXTAGE).
+        model: Option<String>,
         /// A configuration "q1,q2,..." (radians or metres, in the order listed).
         #[arg(long, allow_hyphen_values = true)]
         fk: Option<String>,
@@ -164,6 +164,10 @@ enum Command {
         /// OMPL planner for transit and transfer.
         #[arg(long, default_value = "RRTConnect")]
         planner: String,
+        /// Plan for this robot instead of the scene's [robot] model: a bundled
+        /// robot's name (nextage, ur5e_cell) or a robot.toml.
+        #[arg(long, value_name = "NAME|ROBOT.TOML")]
+        robot: Option<String>,
         #[command(flatten)]
         search: SequenceArgs,
         /// Render PNG frames (end of each step) and execution.gif of the simulation.
@@ -179,6 +183,9 @@ enum Command {
     Demo {
         #[command(flatten)]
         search: SequenceArgs,
+        /// Run on this robot: a bundled robot's name (nextage, ur5e_cell) or a robot.toml.
+        #[arg(long, value_name = "NAME|ROBOT.TOML")]
+        robot: Option<String>,
         /// Render PNG frames and execution.gif of the simulation.
         #[arg(long)]
         render: bool,
@@ -263,6 +270,7 @@ fn configure_threads(common: &Common) -> Result<(), Error> {
 struct PlanArgs<'a> {
     out: Option<PathBuf>,
     planner: &'a str,
+    robot: Option<&'a str>,
     search: SequenceArgs,
     render: bool,
     time_limit: Option<f64>,
@@ -281,6 +289,7 @@ fn run_plan(scene: &std::path::Path, args: PlanArgs) -> Result<ExitCode, Error> 
         verbose: !args.common.quiet,
         render: args.render,
         time_limit,
+        robot: args.robot.map(robot_path).transpose()?,
     };
     let result = kumitate::pipeline::plan(scene, args.out.as_deref(), &options)?;
     if !args.common.quiet {
@@ -311,11 +320,11 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         Command::Grasps { scene, part, json, out, common } => grasps(&scene, part.as_deref(), json, out.as_deref(), &common),
         Command::Robot { model, check: true, out, .. } => robot_check(model, out),
         Command::Robot { model, fk, json, .. } => robot(model, fk.as_deref(), json),
-        Command::Plan { scene, out, planner, search, render, time_limit, common } => run_plan(&scene, PlanArgs { out, planner: &planner, search, render, time_limit, common: &common }),
+        Command::Plan { scene, out, planner, robot, search, render, time_limit, common } => run_plan(&scene, PlanArgs { out, planner: &planner, robot: robot.as_deref(), search, render, time_limit, common: &common }),
         Command::Simulate { plan, render, json, time_limit } => simulate(&plan, render, json, time_limit),
-        Command::Demo { search, render, time_limit, common } => {
+        Command::Demo { search, robot, render, time_limit, common } => {
             let scene = bundled_scenes()?.join("switch.toml");
-            run_plan(&scene, PlanArgs { out: None, planner: "RRTConnect", search, render, time_limit, common: &common })
+            run_plan(&scene, PlanArgs { out: None, planner: "RRTConnect", robot: robot.as_deref(), search, render, time_limit, common: &common })
         }
         Command::Bench { json, out, scenes } => bench(json, out, scenes),
         Command::Sequence { scene, json, out, search, time_limit, common } => sequence(&scene, json, out.as_deref(), search, time_limit, &common),
@@ -391,8 +400,15 @@ fn grasps(path: &Path, part: Option<&str>, json: bool, out: Option<&Path>, commo
     Ok(ExitCode::SUCCESS)
 }
 
-fn robot(model: Option<PathBuf>, fk: Option<&str>, json: bool) -> Result<ExitCode, Error> {
-    let path = model.unwrap_or_else(kumitate::robot::Robot::bundled_path);
+/// A robot argument: a bundled robot's name or a robot.toml path (an unknown
+/// name is a usage error listing the bundled robots; a missing file is
+/// reported when it is read).
+fn robot_path(text: &str) -> Result<PathBuf, Error> {
+    kumitate::robot::bundled::resolve_robot(text, Path::new("")).map_err(|reason| Error::Usage(format!("--robot / MODEL: {reason}")))
+}
+
+fn robot(model: Option<String>, fk: Option<&str>, json: bool) -> Result<ExitCode, Error> {
+    let path = model.as_deref().map(robot_path).transpose()?.unwrap_or_else(kumitate::robot::Robot::bundled_path);
     let robot = kumitate::robot::Robot::load(&path)?;
     let q = match fk {
         None => None,
@@ -481,8 +497,8 @@ fn bench(json: bool, out: Option<PathBuf>, scenes: Option<PathBuf>) -> Result<Ex
 const REACH_SPACING: f64 = 0.03;
 const REACH_HEIGHT: f64 = 0.05;
 
-fn robot_check(model: Option<PathBuf>, out: Option<PathBuf>) -> Result<ExitCode, Error> {
-    let path = model.unwrap_or_else(kumitate::robot::Robot::bundled_path);
+fn robot_check(model: Option<String>, out: Option<PathBuf>) -> Result<ExitCode, Error> {
+    let path = model.as_deref().map(robot_path).transpose()?.unwrap_or_else(kumitate::robot::Robot::bundled_path);
     let robot = kumitate::robot::Robot::load(&path)?;
     let reach = kumitate::robot::reachability::top_down_reach(&robot, REACH_SPACING, REACH_HEIGHT);
     print!("{}", kumitate::report::robot_check::robot_check_text(&robot, &reach));

@@ -42,6 +42,10 @@ pub struct PipelineOptions {
     pub render: bool,
     /// Wall-clock budget of the whole run.
     pub time_limit: TimeLimit,
+    /// The robot.toml to plan for instead of the scene's `[robot] model`
+    /// (`--robot`; a bundled one's pseudo path from
+    /// [`crate::robot::bundled::resolve_robot`]); `None`: the scene's own.
+    pub robot: Option<PathBuf>,
 }
 
 /// The camera of rendered frames: in front of the robot and 30 degrees to
@@ -136,7 +140,7 @@ impl<'a> Run<'a> {
         // The text is kept for its digest: plan.json records which scene it was planned for.
         let scene_text = scene::read_scene_file(scene_path)?;
         let scene_sha256 = crate::output::sha256::sha256_hex(scene_text.as_bytes());
-        let scene = scene::load_str(&scene_text, scene_path)?;
+        let scene = scene::load_str_for_robot(&scene_text, scene_path, options.robot.as_deref())?;
         let dir = output_dir(out, &scene);
         // A new run's outputs replace the last run's: none of an earlier run's
         // files survives beside this run's if this one stops early.

@@ -102,7 +102,10 @@ fn read_scene(plan_path: &Path, doc: &Value, unchecked: &mut Vec<String>) -> Res
     let path = PathBuf::from(text_field(plan_path, doc, "scene_file")?);
     let text = scene::read_scene_file(&path)?;
     check_digest(plan_path, doc, "scene_sha256", text.as_bytes(), "the scene file", unchecked)?;
-    scene::load_str(&text, &path)
+    // A plan made for a bundled robot other than the scene's (`plan --robot NAME`)
+    // replays on that robot, with its workspace.
+    let bundled = doc.get("robot_file").and_then(Value::as_str).filter(|f| f.starts_with(crate::robot::bundled::BUNDLED_PREFIX));
+    scene::load_str_for_robot(&text, &path, bundled.map(Path::new))
 }
 
 /// The robot named by `robot_file`: it must be the scene's own robot (as
@@ -112,7 +115,7 @@ fn read_robot(plan_path: &Path, doc: &Value, scene: &Scene) -> Result<Robot> {
     let own = scene.robot.model.clone().unwrap_or_else(Robot::bundled_path);
     let own = std::fs::canonicalize(&own).unwrap_or(own);
     if named != own {
-        return Err(Error::input(plan_path, "robot_file", format!("names {}, but the scene's robot is {}: plan.json and its scene disagree", named.display(), own.display())));
+        return Err(Error::input(plan_path, "robot_file", format!("names {}, but the scene's robot is {}: plan.json and its scene disagree (a plan made with --robot replays when that robot is bundled or is the scene's [robot] model)", named.display(), own.display())));
     }
     crate::motion::hand::robot_for_scene(scene, named)
 }

@@ -7,6 +7,7 @@ use super::collision::RobotCollision;
 use super::model::KinematicModel;
 use crate::error::{Error, Result};
 use crate::math::Pose;
+use super::srdf::Description;
 use super::workspace::Workspace;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -15,9 +16,24 @@ use std::path::{Path, PathBuf};
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RobotFile {
-    name: String,
-    urdf: String,
+    /// Default: the SRDF's robot name.
+    #[serde(default)]
+    name: Option<String>,
+    /// Default with `srdf`: the SRDF's file name with .urdf.
+    #[serde(default)]
+    urdf: Option<String>,
+    /// An SRDF instead of groups, tcp, grippers, home and self_collision.
+    #[serde(default)]
+    srdf: Option<String>,
+    /// With `srdf`: kumitate's arm name -> SRDF group (default: the same name).
+    #[serde(default)]
+    arms: BTreeMap<String, String>,
+    /// With `srdf`: the group_state(s) of the home configuration (default "home").
+    #[serde(default)]
+    home_state: Option<String>,
+    #[serde(default)]
     groups: BTreeMap<String, Vec<String>>,
+    #[serde(default)]
     tcp: BTreeMap<String, TcpSection>,
     #[serde(default)]
     grippers: BTreeMap<String, GripperSection>,
@@ -29,7 +45,8 @@ struct RobotFile {
     self_collision: Option<SelfCollisionSection>,
     /// Parsed by [`super::workspace::from_robot_toml`].
     #[allow(dead_code)]
-    workspace: toml::Value,
+    #[serde(default)]
+    workspace: Option<toml::Value>,
 }
 
 #[derive(Deserialize)]
@@ -103,22 +120,125 @@ pub const ARM_NAMES: [&str; 2] = ["left", "right"];
 /// Fingers per hand (a parallel-jaw gripper: one joint per finger).
 pub const FINGERS_PER_HAND: usize = 2;
 
-/// Checks the assumptions above against a robot.toml: (field, reason) on failure.
-fn check_arm_names(f: &RobotFile) -> std::result::Result<(), (String, String)> {
-    for name in f.groups.keys() {
+/// Checks the assumptions above against a robot's description: (field, reason) on failure.
+fn check_arm_names(d: &Description, source: &str) -> std::result::Result<(), (String, String)> {
+    for name in d.arms.keys() {
         if !ARM_NAMES.contains(&name.as_str()) {
-            return Err((format!("groups.{name}"), format!("kumitate drives dual-arm robots whose arm groups are called {}: rename the group", ARM_NAMES.join(" and "))));
+            return Err((format!("{source}.{name}"), format!("kumitate drives dual-arm robots whose arm groups are called {}: rename the group", ARM_NAMES.join(" and "))));
         }
     }
-    for (name, g) in &f.grippers {
-        if !f.groups.contains_key(name) {
+    for (name, joints) in &d.grippers {
+        if !d.arms.contains_key(name) {
             return Err((format!("grippers.{name}"), format!("no arm group is called \"{name}\"")));
         }
-        if g.joints.len() != FINGERS_PER_HAND {
-            return Err((format!("grippers.{name}.joints"), format!("a parallel-jaw hand has {FINGERS_PER_HAND} finger joints, got {}", g.joints.len())));
+        if joints.len() != FINGERS_PER_HAND {
+            return Err((format!("grippers.{name}.joints"), format!("a parallel-jaw hand has {FINGERS_PER_HAND} finger joints, got {} ({})", joints.len(), joints.join(", "))));
         }
     }
     Ok(())
+}
+
+/// A robot.toml without `srdf`: its groups, TCPs, grippers, home and
+/// self-collision exceptions.
+fn toml_description(f: &RobotFile) -> std::result::Result<Description, (String, String)> {
+    if let Some(field) = [("arms", !f.arms.is_empty()), ("home_state", f.home_state.is_some())].iter().find(|(_, given)| *given).map(|(n, _)| n) {
+        return Err((field.to_string(), "only with srdf = \"...\" (it names SRDF groups and states)".into()));
+    }
+    if f.groups.is_empty() {
+        return Err(("groups".into(), format!("missing: give the arm groups ({}) here or an SRDF (srdf = \"robot.srdf\")", ARM_NAMES.join(", "))));
+    }
+    let mut arms = BTreeMap::new();
+    for (name, joints) in &f.groups {
+        let tcp = f.tcp.get(name).ok_or_else(|| (format!("tcp.{name}"), "every group needs a TCP".to_string()))?;
+        arms.insert(name.clone(), (joints.clone(), tcp.link.clone()));
+    }
+    let skip = f.self_collision.as_ref().map(|s| s.skip.iter().map(|[a, b]| (a.clone(), b.clone())).collect()).unwrap_or_default();
+    Ok(Description { arms, grippers: f.grippers.iter().map(|(k, v)| (k.clone(), v.joints.clone())).collect(), home: f.home.clone(), skip })
+}
+
+/// A robot.toml with `srdf`: the fields the SRDF replaces must be absent.
+fn check_no_srdf_duplicates(f: &RobotFile) -> std::result::Result<(), (String, String)> {
+    let given = [("groups", !f.groups.is_empty()), ("tcp", !f.tcp.is_empty()), ("grippers", !f.grippers.is_empty()), ("home", !f.home.is_empty()), ("self_collision", f.self_collision.is_some())];
+    match given.iter().find(|(_, g)| *g) {
+        Some((field, _)) => Err((field.to_string(), "the SRDF gives this (groups, end effectors, group_state, disable_collisions): remove it, or remove srdf".into())),
+        None => Ok(()),
+    }
+}
+
+/// The URDF model and the description of a robot.toml, from its own
+/// sections or from its SRDF; also the robot's name.
+fn read_description(path: &Path, f: &RobotFile) -> Result<(KinematicModel, Description, String)> {
+    let err = |field: &str, reason: String| Error::input(path, field, reason);
+    let folder = path.parent().unwrap_or(Path::new("."));
+    let Some(srdf_name) = &f.srdf else {
+        let urdf = f.urdf.as_ref().ok_or_else(|| err("urdf", "missing: the robot's URDF file".into()))?;
+        let name = f.name.clone().ok_or_else(|| err("name", "missing: the robot's name".into()))?;
+        let model = KinematicModel::from_urdf_file(&folder.join(urdf))?;
+        let d = toml_description(f).map_err(|(field, r)| err(&field, r))?;
+        check_arm_names(&d, "groups").map_err(|(field, r)| err(&field, r))?;
+        return Ok((model, d, name));
+    };
+    check_no_srdf_duplicates(f).map_err(|(field, r)| err(&field, r))?;
+    let srdf_path = folder.join(srdf_name);
+    let urdf_path = match &f.urdf {
+        Some(u) => folder.join(u),
+        None => srdf_path.with_extension("urdf"),
+    };
+    let model = KinematicModel::from_urdf_file(&urdf_path)?;
+    let text = super::bundled::read_robot_file(&srdf_path).map_err(|e| Error::io(&srdf_path, e))?;
+    let srdf = super::srdf::parse(&text).map_err(|(element, r)| Error::input(&srdf_path, element, r))?;
+    let mut arms: BTreeMap<String, String> = ARM_NAMES.iter().map(|a| (a.to_string(), a.to_string())).collect();
+    for (arm, group) in &f.arms {
+        if !ARM_NAMES.contains(&arm.as_str()) {
+            return Err(err(&format!("arms.{arm}"), format!("kumitate's arms are called {}", ARM_NAMES.join(" and "))));
+        }
+        arms.insert(arm.clone(), group.clone());
+    }
+    for (arm, group) in &arms {
+        if !srdf.groups.contains_key(group) {
+            let field = if f.arms.contains_key(arm) { format!("arms.{arm}") } else { "srdf".to_string() };
+            return Err(err(&field, format!("{} has no group \"{group}\": kumitate drives two arm groups, {} (name the SRDF groups so, or map them: arms = {{ left = \"left_arm\", right = \"right_arm\" }})", srdf_path.display(), ARM_NAMES.join(" and "))));
+        }
+    }
+    let d = srdf.resolve(&model, &arms, f.home_state.as_deref().unwrap_or("home")).map_err(|(element, r)| Error::input(&srdf_path, element, r))?;
+    check_arm_names(&d, "arms").map_err(|(field, r)| Error::input(&srdf_path, format!("end_effector of {field}"), r))?;
+    Ok((model, d, f.name.clone().unwrap_or_else(|| srdf.robot_name.clone())))
+}
+
+/// The home configuration (every movable joint, model order; 0 where not given).
+fn home_configuration(model: &KinematicModel, home: &BTreeMap<String, f64>) -> std::result::Result<Vec<f64>, String> {
+    let mut q = vec![0.0; model.dof()];
+    for (joint, value) in home {
+        let j = model.joint(joint).ok_or_else(|| format!("joint \"{joint}\" does not exist"))?;
+        let Some(i) = model.joints[j].q_index else { return Err(format!("joint \"{joint}\" is fixed")) };
+        let (lo, hi) = (model.joints[j].lower, model.joints[j].upper);
+        if !(value.is_finite() && *value >= lo - 1e-9 && *value <= hi + 1e-9) {
+            return Err(format!("{joint} = {value} is outside its limits [{lo}, {hi}]"));
+        }
+        q[i] = *value;
+    }
+    for &j in &model.movable {
+        let joint = &model.joints[j];
+        let value = joint.q_index.map(|i| q[i]).unwrap_or(0.0);
+        if !home.contains_key(&joint.name) && !(value >= joint.lower && value <= joint.upper) {
+            return Err(format!("joint \"{}\" has no home value and 0 is outside its limits [{}, {}]", joint.name, joint.lower, joint.upper));
+        }
+    }
+    Ok(q)
+}
+
+/// Acceleration limits per movable joint (default 3.0 rad/s^2 or m/s^2).
+fn accelerations(model: &KinematicModel, a: Option<&AccelerationSection>) -> std::result::Result<Vec<f64>, (String, String)> {
+    let Some(a) = a else { return Ok(vec![3.0; model.dof()]) };
+    let mut v = vec![a.default; model.dof()];
+    for (joint, value) in &a.joints {
+        let j = model.joint(joint).and_then(|j| model.joints[j].q_index).ok_or_else(|| ("acceleration.joints".to_string(), format!("\"{joint}\" is not a movable joint")))?;
+        v[j] = *value;
+    }
+    if v.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
+        return Err(("acceleration".into(), "limits must be positive".into()));
+    }
+    Ok(v)
 }
 
 impl Robot {
@@ -128,57 +248,32 @@ impl Robot {
         super::bundled::bundled_robot_toml()
     }
 
-    /// Loads a robot.toml and its URDF.
+    /// Loads a robot.toml, its URDF and, when it names one, its SRDF.
     pub fn load(path: &Path) -> Result<Robot> {
         let text = super::bundled::read_robot_file(path).map_err(|e| Error::io(path, e))?;
         let f: RobotFile = toml::from_str(&text).map_err(|e| Error::input(path, "robot.toml", e.message().trim()))?;
-        let err = |field: &str, reason: String| Error::input(path, field, reason);
-        let urdf_path = path.parent().unwrap_or(Path::new(".")).join(&f.urdf);
-        let model = KinematicModel::from_urdf_file(&urdf_path)?;
-        check_arm_names(&f).map_err(|(field, r)| err(&field, r))?;
+        let (model, d, name) = read_description(path, &f)?;
+        // Errors about the SRDF's content name the SRDF; the rest name robot.toml.
+        let source = f.srdf.as_ref().map(|s| path.parent().unwrap_or(Path::new(".")).join(s)).unwrap_or_else(|| path.to_path_buf());
+        let err = |field: &str, reason: String| Error::input(&source, field, reason);
+        let (group_field, gripper_field) = if f.srdf.is_some() { ("group", "end_effector of") } else { ("groups.", "grippers.") };
         let mut arms = Vec::new();
-        for (name, joints) in &f.groups {
-            let tcp = f.tcp.get(name).ok_or_else(|| err(&format!("tcp.{name}"), "every group needs a TCP".into()))?;
-            let arm = Arm::new(&model, name, joints, &tcp.link).map_err(|r| err(&format!("groups.{name}"), r))?;
-            check_velocity_limits(&model, &arm).map_err(|r| err(&format!("groups.{name}"), r))?;
+        for (arm_name, (joints, tcp)) in &d.arms {
+            let field = format!("{group_field}{arm_name}");
+            let arm = Arm::new(&model, arm_name, joints, tcp).map_err(|r| err(&field, r))?;
+            check_velocity_limits(&model, &arm).map_err(|r| err(&field, r))?;
             arms.push(arm);
         }
-        for (name, g) in &f.grippers {
-            for j in &g.joints {
-                if model.joint(j).is_none() {
-                    return Err(err(&format!("grippers.{name}"), format!("joint \"{j}\" does not exist")));
-                }
+        for (name, joints) in &d.grippers {
+            if let Some(j) = joints.iter().find(|j| model.joint(j).is_none()) {
+                return Err(err(&format!("{gripper_field}{name}"), format!("joint \"{j}\" does not exist")));
             }
         }
-        let mut home = vec![0.0; model.dof()];
-        for (joint, value) in &f.home {
-            let j = model.joint(joint).ok_or_else(|| err("home", format!("joint \"{joint}\" does not exist")))?;
-            let Some(i) = model.joints[j].q_index else { return Err(err("home", format!("joint \"{joint}\" is fixed"))) };
-            let (lo, hi) = (model.joints[j].lower, model.joints[j].upper);
-            if !(value.is_finite() && *value >= lo - 1e-9 && *value <= hi + 1e-9) {
-                return Err(err("home", format!("{joint} = {value} is outside its limits [{lo}, {hi}]")));
-            }
-            home[i] = *value;
-        }
-        let acceleration = match &f.acceleration {
-            Some(a) => {
-                let mut v = vec![a.default; model.dof()];
-                for (joint, value) in &a.joints {
-                    let j = model.joint(joint).and_then(|j| model.joints[j].q_index).ok_or_else(|| err("acceleration.joints", format!("\"{joint}\" is not a movable joint")))?;
-                    v[j] = *value;
-                }
-                if v.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
-                    return Err(err("acceleration", "limits must be positive".into()));
-                }
-                v
-            }
-            None => vec![3.0; model.dof()],
-        };
-        let skip: Vec<(String, String)> = f.self_collision.map(|s| s.skip.into_iter().map(|[a, b]| (a, b)).collect()).unwrap_or_default();
-        let collision = RobotCollision::new(&model, &skip).map_err(|r| err("self_collision", r))?;
-        let self_collision_skip = skip;
-        let workspace = super::workspace::from_robot_toml(path).map_err(|r| err("workspace", r))?;
-        Ok(Robot { name: f.name, path: path.to_path_buf(), model, arms, grippers: f.grippers.into_iter().map(|(k, v)| (k, v.joints)).collect(), home, acceleration, collision, self_collision_skip, workspace })
+        let home = home_configuration(&model, &d.home).map_err(|r| err(if f.srdf.is_some() { "group_state" } else { "home" }, r))?;
+        let acceleration = accelerations(&model, f.acceleration.as_ref()).map_err(|(field, r)| Error::input(path, field, r))?;
+        let collision = RobotCollision::new(&model, &d.skip).map_err(|r| err(if f.srdf.is_some() { "disable_collisions" } else { "self_collision" }, r))?;
+        let workspace = super::workspace::from_robot_toml(path).map_err(|r| Error::input(path, "workspace", r))?;
+        Ok(Robot { name, path: path.to_path_buf(), model, arms, grippers: d.grippers, home, acceleration, collision, self_collision_skip: d.skip, workspace })
     }
 
     /// The arm called `name`.

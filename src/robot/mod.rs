@@ -4,13 +4,14 @@
 //! ([`config`]) and the mounting of a parallel-jaw hand ([`hand`]).
 
 pub mod arm;
-pub(crate) mod bundled;
+pub mod bundled;
 pub mod collision;
 pub mod config;
 pub mod hand;
 pub mod ik;
 pub mod model;
 pub mod reachability;
+pub mod srdf;
 pub mod workspace;
 
 pub use arm::Arm;

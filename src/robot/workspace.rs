@@ -1,7 +1,8 @@
 //! The robot's workspace: where its table stands and where it builds the
 //! assembly (robot.toml `[workspace]`), the defaults of a scene that omits
-//! `[table]` or `[assembly]`; the built-in one below is used only when no
-//! robot file can be read (with a warning).
+//! `[table]` or `[assembly]`; the built-in one below is that of a robot.toml
+//! without `[workspace]` (a robot whose root frame lies on the table top),
+//! and is used when no robot file can be read (with a warning).
 
 use crate::math::Pose;
 
@@ -32,8 +33,9 @@ pub struct Workspace {
     pub assembly: Pose,
 }
 
-/// The built-in workspace: table top at z = 0, 0.8 m deep and 1.2 m wide centred
-/// 0.45 m in front of the robot base, assembly at (0.45, 0, 0).
+/// The built-in workspace: table top at z = 0 (the robot's root frame on the
+/// table top), 0.8 m deep and 1.2 m wide centred 0.45 m in front (+x) of the
+/// robot base, assembly at (0.45, 0, 0).
 pub fn builtin() -> Workspace {
     Workspace {
         table: Table { height: 0.0, center: [0.45, 0.0], size: [0.8, 1.2] },
@@ -42,11 +44,12 @@ pub fn builtin() -> Workspace {
 }
 
 /// The `[workspace]` of a robot.toml (table and assembly pose, metres and
-/// degrees), without loading the robot itself.
+/// degrees), without loading the robot itself; [`builtin`] when it has none.
 pub fn from_robot_toml(path: &std::path::Path) -> Result<Workspace, String> {
     #[derive(serde::Deserialize)]
     struct File {
-        workspace: Section,
+        #[serde(default)]
+        workspace: Option<Section>,
     }
     #[derive(serde::Deserialize)]
     #[serde(deny_unknown_fields)]
@@ -70,13 +73,14 @@ pub fn from_robot_toml(path: &std::path::Path) -> Result<Workspace, String> {
     }
     let text = super::bundled::read_robot_file(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let f: File = toml::from_str(&text).map_err(|e| format!("{}: workspace: {}", path.display(), e.message().trim()))?;
-    let t = f.workspace.table;
-    let all = [t.height, t.center[0], t.center[1], t.size[0], t.size[1]].into_iter().chain(f.workspace.assembly.xyz).chain(f.workspace.assembly.rpy);
+    let Some(w) = f.workspace else { return Ok(builtin()) };
+    let t = w.table;
+    let all = [t.height, t.center[0], t.center[1], t.size[0], t.size[1]].into_iter().chain(w.assembly.xyz).chain(w.assembly.rpy);
     if all.clone().any(|v| !v.is_finite()) || t.size.iter().any(|s| *s <= 0.0) {
         return Err(format!("{}: workspace: numbers must be finite and the table size positive", path.display()));
     }
     Ok(Workspace {
         table: Table { height: t.height, center: t.center, size: t.size },
-        assembly: crate::math::pose_from_xyz_rpy(f.workspace.assembly.xyz, f.workspace.assembly.rpy.map(f64::to_radians)),
+        assembly: crate::math::pose_from_xyz_rpy(w.assembly.xyz, w.assembly.rpy.map(f64::to_radians)),
     })
 }

@@ -64,9 +64,16 @@ pub fn read_scene_file(path: &Path) -> Result<String> {
 
 /// Loads a scene from its text; `path` names the file in errors and anchors relative paths.
 pub fn load_str(text: &str, path: &Path) -> Result<Scene> {
+    load_str_for_robot(text, path, None)
+}
+
+/// [`load_str`] for the robot.toml `robot` instead of the scene's `[robot]
+/// model` (its workspace gives the default table and assembly pose);
+/// `None` is the scene's own.
+pub fn load_str_for_robot(text: &str, path: &Path, robot: Option<&Path>) -> Result<Scene> {
     check_is_a_scene(text, path)?;
     let file: SceneFile = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
-    Loader { path, base: path.parent().unwrap_or(Path::new(".")).to_path_buf(), units: Units::M }.scene(file)
+    Loader { path, base: path.parent().unwrap_or(Path::new(".")).to_path_buf(), units: Units::M, robot: robot.map(Path::to_path_buf) }.scene(file)
 }
 
 /// Refuses a file that is not a scene before any error quotes it. The scene
@@ -119,6 +126,8 @@ struct Loader<'a> {
     path: &'a Path,
     base: PathBuf,
     units: Units,
+    /// The robot.toml chosen instead of the scene's `[robot] model`.
+    robot: Option<PathBuf>,
 }
 
 impl Loader<'_> {
@@ -185,7 +194,10 @@ impl Loader<'_> {
             Some(other) => return Err(self.err("units", format!("unknown unit \"{other}\": use \"m\", \"cm\" or \"mm\""))),
         };
         let planner = self.planner(&file)?;
-        let robot = self.robot(&file)?;
+        let mut robot = self.robot(&file)?;
+        if let Some(chosen) = &self.robot {
+            robot.model = Some(chosen.clone());
+        }
         let mut warnings = Vec::new();
         let robot_toml = robot.model.clone().unwrap_or_else(crate::robot::bundled::bundled_robot_toml);
         let defaults = match workspace::from_robot_toml(&robot_toml) {
@@ -337,10 +349,11 @@ impl Loader<'_> {
 
     fn robot(&self, file: &SceneFile) -> Result<RobotRef> {
         let Some(r) = &file.robot else { return Ok(RobotRef { model: None, base: Pose::identity(), gripper: None }) };
+        // A name without a path separator or extension is a bundled robot's.
         let model = match &r.model {
             Some(m) => {
-                let resolved = self.base.join(m);
-                if !resolved.is_file() {
+                let resolved = crate::robot::bundled::resolve_robot(m, &self.base).map_err(|reason| self.err("robot.model", reason))?;
+                if !crate::robot::bundled::is_robot_name(m) && !resolved.is_file() {
                     return Err(self.err("robot.model", format!("{} does not exist", resolved.display())));
                 }
                 Some(resolved)

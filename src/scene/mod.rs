@@ -9,7 +9,7 @@ pub mod layout;
 mod load;
 
 pub use contact_graph::{ContactGraph, PairContact};
-pub use load::{load, load_str, read_scene_file, MAX_SCENE_BYTES};
+pub use load::{load, load_str, load_str_for_robot, read_scene_file, MAX_SCENE_BYTES};
 /// The table belongs to the robot's workspace; scenes name it too.
 pub use crate::robot::workspace::Table;
 

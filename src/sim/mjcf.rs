@@ -228,7 +228,8 @@ fn document(scene: &Scene, robot: &Robot, q0: &[f64], assets: &str, body: &str) 
 {assets}  </asset>
   <worldbody>
     <light pos="0.4 0 2.5" dir="0 0 -1" diffuse="0.8 0.8 0.8"/>
-    <geom name="floor" type="plane" size="3 3 0.1" rgba="0.9 0.9 0.9 1" contype="0" conaffinity="0"/>
+    <!-- The floor (a picture only): z = 0, or 0.80 m below a table top lower than 0.80 m (a robot whose root frame is on the table top). -->
+    <geom name="floor" type="plane" pos="0 0 {floor}" size="3 3 0.1" rgba="0.9 0.9 0.9 1" contype="0" conaffinity="0"/>
     <!-- The table top as a plane (its collision is unbounded, its picture the table's size):
          plane-convex contacts are exact and much cheaper than box-mesh ones. -->
     <geom name="table" type="plane" pos="{tx} {ty} {tz}" size="{hx} {hy} 0.1" rgba="0.75 0.6 0.45 1" contype="1" conaffinity="1"/>
@@ -249,6 +250,7 @@ fn document(scene: &Scene, robot: &Robot, q0: &[f64], assets: &str, body: &str) 
         ty = t.center[1],
         tz = t.height,
         tb = t.height - 0.0251,
+        floor = (t.height - 0.80).min(0.0),
         hx = t.size[0] / 2.0,
         hy = t.size[1] / 2.0,
     )
