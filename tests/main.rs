@@ -16,6 +16,7 @@ mod grasps;
 mod sequence;
 mod motion;
 mod robot;
+mod own_robot;
 mod steps;
 mod simulation;
 mod end_to_end;

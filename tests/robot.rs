@@ -208,9 +208,28 @@ fn home_is_free_and_an_arm_folded_into_the_torso_collides_by_name() {
 }
 
 #[test]
+fn forward_kinematics_agrees_with_mujoco_on_the_ur5e_cell() {
+    compare_with_mujoco(&repo("robots/ur5e_cell/ur5e_cell.urdf"));
+}
+
+/// The bundled UR5e cell (robots/ur5e_cell, read through its SRDF).
+fn ur5e_cell() -> Robot {
+    Robot::load(&kumitate::robot::bundled::bundled_robot_named("ur5e_cell").expect("bundled")).expect("robot")
+}
+
+#[test]
 fn ik_solves_nearly_every_reachable_pose_from_home() {
+    ik_solves_nearly_every_reachable_pose_of(&Robot::load(&Robot::bundled_path()).expect("robot"));
+}
+
+#[test]
+fn ik_converges_on_the_six_joint_arms_of_the_ur5e_cell() {
+    // The numeric IK is generic: the same solver, no waist, six joints.
+    ik_solves_nearly_every_reachable_pose_of(&ur5e_cell());
+}
+
+fn ik_solves_nearly_every_reachable_pose_of(robot: &Robot) {
     // Targets are FK of random configurations, so every one is reachable.
-    let robot = Robot::load(&Robot::bundled_path()).expect("robot");
     let opt = IkOptions::default();
     let mut rng = Rng::new(77);
     let (mut total, mut solved) = (0, 0);
@@ -225,7 +244,7 @@ fn ik_solves_nearly_every_reachable_pose_from_home() {
             }
         }
     }
-    eprintln!("IK solved {solved}/{total} reachable targets");
+    eprintln!("{}: IK solved {solved}/{total} reachable targets", robot.name);
     assert!(solved as f64 >= 0.97 * total as f64, "IK solved only {solved} of {total} reachable targets");
 }
 
@@ -289,4 +308,34 @@ fn the_reach_check_finds_the_assembly_reachable_and_the_far_corners_not() {
     }
     let svg = kumitate::report::robot_check::reach_svg(&robot, &reach);
     assert_eq!(svg.matches("<rect").count(), reach.xs.len() * reach.ys.len() + 4, "a cell per grid point and the legend");
+}
+
+#[test]
+fn the_reach_check_of_the_ur5e_cell_covers_the_assembly_with_both_arms() {
+    // Both arms reach the default assembly spot top-down, each most of its own
+    // side of the table, and the check reports six joints per arm.
+    let robot = ur5e_cell();
+    let reach = kumitate::robot::reachability::top_down_reach(&robot, 0.1, 0.05);
+    let a = robot.workspace.assembly.translation.vector;
+    let nearest = |values: &[f64], v: f64| (0..values.len()).min_by(|&i, &j| (values[i] - v).abs().total_cmp(&(values[j] - v).abs())).unwrap();
+    let (ix, iy) = (nearest(&reach.xs, a.x), nearest(&reach.ys, a.y));
+    for (k, (arm, grid)) in reach.arms.iter().enumerate() {
+        assert!(grid[iy][ix], "{arm} reaches the assembly");
+        let f = reach.fraction(k);
+        assert!(f > 0.5 && f < 1.0, "{arm}: {f}");
+    }
+    let text = kumitate::report::robot_check::robot_check_text(&robot, &reach);
+    for needle in ["group left: 6 joints", "group right: 6 joints", "TCP left_tcp", "stroke 85 mm", "2 link pairs skipped (SRDF)"] {
+        assert!(text.contains(needle), "{needle}: {text}");
+    }
+}
+
+#[test]
+fn the_ur5e_cell_takes_another_hand() {
+    // Its URDF mounts the hands as the NEXTAGE's: the 140 mm gripper mounts too.
+    use kumitate::grasp::Gripper;
+    use kumitate::motion::hand::hand_geometry;
+    let mut robot = ur5e_cell();
+    robot.mount_hand(&hand_geometry(&Gripper::named("robotiq_2f140").expect("bundled"))).expect("mounts");
+    assert!((robot.stroke("left").unwrap() - 0.140).abs() < 1e-12);
 }

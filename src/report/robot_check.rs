@@ -11,7 +11,8 @@ use std::fmt::Write;
 /// The check as text: groups, TCPs, hands, skipped self-collision pairs, the
 /// workspace, each arm's reach, and the assumptions kumitate makes.
 pub fn robot_check_text(robot: &Robot, reach: &ReachMap) -> String {
-    let mut s = format!("robot {} ({} movable joints, {} links) from {}\n", robot.name, robot.model.dof(), robot.model.links.len(), robot.path.display());
+    let srdf = robot.srdf.as_ref().map(|p| format!(" and its SRDF {}", p.display())).unwrap_or_default();
+    let mut s = format!("robot {} ({} movable joints, {} links) from {}{srdf}\n", robot.name, robot.model.dof(), robot.model.links.len(), robot.path.display());
     for arm in &robot.arms {
         let joints: Vec<&str> = arm.joints.iter().map(|&j| robot.model.joints[j].name.as_str()).collect();
         let hand = match (robot.grippers.get(&arm.name), robot.stroke(&arm.name)) {
@@ -21,7 +22,8 @@ pub fn robot_check_text(robot: &Robot, reach: &ReachMap) -> String {
         let _ = writeln!(s, "group {}: {} joints ({}), TCP {}, {hand}", arm.name, joints.len(), joints.join(", "), robot.model.links[arm.tcp_link].name);
     }
     let skipped: Vec<String> = robot.self_collision_skip.iter().map(|(a, b)| format!("{a}-{b}")).collect();
-    let _ = writeln!(s, "self-collision: {} link pairs skipped (robot.toml), besides the pairs a joint connects: {}", skipped.len(), if skipped.is_empty() { "none".into() } else { skipped.join(", ") });
+    let source = if robot.srdf.is_some() { "SRDF" } else { "robot.toml" };
+    let _ = writeln!(s, "self-collision: {} link pairs skipped ({source}), besides the pairs a joint connects: {}", skipped.len(), if skipped.is_empty() { "none".into() } else { skipped.join(", ") });
     let t = &robot.workspace.table;
     let a = robot.workspace.assembly.translation.vector;
     let _ = writeln!(s, "workspace: table top at z = {:.0} mm, {:.0} x {:.0} mm centred at ({:.0}, {:.0}) mm; assembly at ({:.0}, {:.0}, {:.0}) mm", t.height * 1e3, t.size[0] * 1e3, t.size[1] * 1e3, t.center[0] * 1e3, t.center[1] * 1e3, a.x * 1e3, a.y * 1e3, a.z * 1e3);

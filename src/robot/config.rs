@@ -82,6 +82,9 @@ pub struct Robot {
     pub name: String,
     /// The robot.toml it came from.
     pub path: PathBuf,
+    /// The SRDF that robot.toml names, if any (groups, TCPs, hands, home and
+    /// skipped pairs came from it).
+    pub srdf: Option<PathBuf>,
     /// The kinematic model.
     pub model: KinematicModel,
     /// Arm groups by name, in name order.
@@ -201,7 +204,6 @@ fn read_description(path: &Path, f: &RobotFile) -> Result<(KinematicModel, Descr
         }
     }
     let d = srdf.resolve(&model, &arms, f.home_state.as_deref().unwrap_or("home")).map_err(|(element, r)| Error::input(&srdf_path, element, r))?;
-    check_arm_names(&d, "arms").map_err(|(field, r)| Error::input(&srdf_path, format!("end_effector of {field}"), r))?;
     Ok((model, d, f.name.clone().unwrap_or_else(|| srdf.robot_name.clone())))
 }
 
@@ -256,24 +258,26 @@ impl Robot {
         // Errors about the SRDF's content name the SRDF; the rest name robot.toml.
         let source = f.srdf.as_ref().map(|s| path.parent().unwrap_or(Path::new(".")).join(s)).unwrap_or_else(|| path.to_path_buf());
         let err = |field: &str, reason: String| Error::input(&source, field, reason);
-        let (group_field, gripper_field) = if f.srdf.is_some() { ("group", "end_effector of") } else { ("groups.", "grippers.") };
+        let srdf = f.srdf.is_some();
         let mut arms = Vec::new();
         for (arm_name, (joints, tcp)) in &d.arms {
-            let field = format!("{group_field}{arm_name}");
+            let field = if srdf { format!("group of arm \"{arm_name}\"") } else { format!("groups.{arm_name}") };
             let arm = Arm::new(&model, arm_name, joints, tcp).map_err(|r| err(&field, r))?;
             check_velocity_limits(&model, &arm).map_err(|r| err(&field, r))?;
             arms.push(arm);
         }
         for (name, joints) in &d.grippers {
             if let Some(j) = joints.iter().find(|j| model.joint(j).is_none()) {
-                return Err(err(&format!("{gripper_field}{name}"), format!("joint \"{j}\" does not exist")));
+                let field = if srdf { format!("end_effector of arm \"{name}\"") } else { format!("grippers.{name}") };
+                return Err(err(&field, format!("joint \"{j}\" does not exist")));
             }
         }
-        let home = home_configuration(&model, &d.home).map_err(|r| err(if f.srdf.is_some() { "group_state" } else { "home" }, r))?;
+        let home = home_configuration(&model, &d.home).map_err(|r| err(if srdf { "group_state" } else { "home" }, r))?;
         let acceleration = accelerations(&model, f.acceleration.as_ref()).map_err(|(field, r)| Error::input(path, field, r))?;
-        let collision = RobotCollision::new(&model, &d.skip).map_err(|r| err(if f.srdf.is_some() { "disable_collisions" } else { "self_collision" }, r))?;
+        let collision = RobotCollision::new(&model, &d.skip).map_err(|r| err(if srdf { "disable_collisions" } else { "self_collision" }, r))?;
         let workspace = super::workspace::from_robot_toml(path).map_err(|r| Error::input(path, "workspace", r))?;
-        Ok(Robot { name, path: path.to_path_buf(), model, arms, grippers: d.grippers, home, acceleration, collision, self_collision_skip: d.skip, workspace })
+        let srdf = srdf.then(|| source.clone());
+        Ok(Robot { name, path: path.to_path_buf(), srdf, model, arms, grippers: d.grippers, home, acceleration, collision, self_collision_skip: d.skip, workspace })
     }
 
     /// The arm called `name`.

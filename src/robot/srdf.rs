@@ -9,6 +9,7 @@
 //! exists, chains run from an ancestor to a descendant) and derives the
 //! description. Each error names the element, with its line.
 
+use super::config::FINGERS_PER_HAND;
 use super::model::{JointKind, KinematicModel};
 use std::collections::BTreeMap;
 
@@ -285,6 +286,10 @@ impl Srdf {
             let ee = self.end_effector_of(group)?;
             model.link(&ee.parent_link).ok_or_else(|| (ee.element.clone(), format!("parent_link \"{}\" is not in the URDF", ee.parent_link)))?;
             let fingers = self.group_joints(model, &ee.group).map_err(|(_, reason)| (ee.element.clone(), format!("group \"{}\": {reason}", ee.group)))?;
+            let prismatic = fingers.iter().filter(|j| model.joint(j).is_some_and(|i| model.joints[i].kind == JointKind::Prismatic)).count();
+            if fingers.len() != FINGERS_PER_HAND || prismatic != FINGERS_PER_HAND {
+                return Err((ee.element.clone(), format!("its group \"{}\" has {} movable joint(s) ({}), {prismatic} of them prismatic: kumitate's parallel-jaw hand has {FINGERS_PER_HAND} prismatic finger joints", ee.group, fingers.len(), fingers.join(", "))));
+            }
             if let Some(j) = fingers.iter().find(|j| joints.contains(j)) {
                 return Err((ee.element.clone(), format!("joint \"{j}\" is in both the hand group \"{}\" and the arm group \"{group}\"", ee.group)));
             }
