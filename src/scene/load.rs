@@ -194,10 +194,7 @@ impl Loader<'_> {
             Some(other) => return Err(self.err("units", format!("unknown unit \"{other}\": use \"m\", \"cm\" or \"mm\""))),
         };
         let planner = self.planner(&file)?;
-        let mut robot = self.robot(&file)?;
-        if let Some(chosen) = &self.robot {
-            robot.model = Some(chosen.clone());
-        }
+        let robot = self.robot(&file)?;
         let mut warnings = Vec::new();
         let robot_toml = robot.model.clone().unwrap_or_else(crate::robot::bundled::bundled_robot_toml);
         let defaults = match workspace::from_robot_toml(&robot_toml) {
@@ -348,7 +345,7 @@ impl Loader<'_> {
     }
 
     fn robot(&self, file: &SceneFile) -> Result<RobotRef> {
-        let Some(r) = &file.robot else { return Ok(RobotRef { model: None, base: Pose::identity(), gripper: None }) };
+        let Some(r) = &file.robot else { return Ok(RobotRef { model: self.robot.clone(), base: Pose::identity(), gripper: None }) };
         // A name without a path separator or extension is a bundled robot's.
         let model = match &r.model {
             Some(m) => {
@@ -373,7 +370,8 @@ impl Loader<'_> {
             Some(g) => Some(GripperChoice::Bundled(g.clone())),
             None => None,
         };
-        Ok(RobotRef { model, base, gripper })
+        // A robot chosen for the run (`--robot`) replaces the scene's own.
+        Ok(RobotRef { model: self.robot.clone().or(model), base, gripper })
     }
 
     fn table(&self, file: &SceneFile, default: Table) -> Result<Table> {
