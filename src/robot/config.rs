@@ -123,13 +123,9 @@ pub const ARM_NAMES: [&str; 2] = ["left", "right"];
 /// Fingers per hand (a parallel-jaw gripper: one joint per finger).
 pub const FINGERS_PER_HAND: usize = 2;
 
-/// Checks the assumptions above against a robot's description: (field, reason) on failure.
-fn check_arm_names(d: &Description, source: &str) -> std::result::Result<(), (String, String)> {
-    for name in d.arms.keys() {
-        if !ARM_NAMES.contains(&name.as_str()) {
-            return Err((format!("{source}.{name}"), format!("kumitate drives dual-arm robots whose arm groups are called {}: rename the group", ARM_NAMES.join(" and "))));
-        }
-    }
+/// Checks the hands of a robot.toml's description (its arm names are checked
+/// as it is read): (field, reason) on failure.
+fn check_hands(d: &Description) -> std::result::Result<(), (String, String)> {
     for (name, joints) in &d.grippers {
         if !d.arms.contains_key(name) {
             return Err((format!("grippers.{name}"), format!("no arm group is called \"{name}\"")));
@@ -152,6 +148,9 @@ fn toml_description(f: &RobotFile) -> std::result::Result<Description, (String, 
     }
     let mut arms = BTreeMap::new();
     for (name, joints) in &f.groups {
+        if !ARM_NAMES.contains(&name.as_str()) {
+            return Err((format!("groups.{name}"), format!("kumitate drives dual-arm robots whose arm groups are called {}: rename the group", ARM_NAMES.join(" and "))));
+        }
         let tcp = f.tcp.get(name).ok_or_else(|| (format!("tcp.{name}"), "every group needs a TCP".to_string()))?;
         arms.insert(name.clone(), (joints.clone(), tcp.link.clone()));
     }
@@ -178,7 +177,7 @@ fn read_description(path: &Path, f: &RobotFile) -> Result<(KinematicModel, Descr
         let name = f.name.clone().ok_or_else(|| err("name", "missing: the robot's name".into()))?;
         let model = KinematicModel::from_urdf_file(&folder.join(urdf))?;
         let d = toml_description(f).map_err(|(field, r)| err(&field, r))?;
-        check_arm_names(&d, "groups").map_err(|(field, r)| err(&field, r))?;
+        check_hands(&d).map_err(|(field, r)| err(&field, r))?;
         return Ok((model, d, name));
     };
     check_no_srdf_duplicates(f).map_err(|(field, r)| err(&field, r))?;
