@@ -64,9 +64,16 @@ pub fn read_scene_file(path: &Path) -> Result<String> {
 
 /// Loads a scene from its text; `path` names the file in errors and anchors relative paths.
 pub fn load_str(text: &str, path: &Path) -> Result<Scene> {
+    load_str_for_robot(text, path, None)
+}
+
+/// [`load_str`] for the robot.toml `robot` instead of the scene's `[robot]
+/// model` (its workspace gives the default table and assembly pose);
+/// `None` is the scene's own.
+pub fn load_str_for_robot(text: &str, path: &Path, robot: Option<&Path>) -> Result<Scene> {
     check_is_a_scene(text, path)?;
     let file: SceneFile = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
-    Loader { path, base: path.parent().unwrap_or(Path::new(".")).to_path_buf(), units: Units::M }.scene(file)
+    Loader { path, base: path.parent().unwrap_or(Path::new(".")).to_path_buf(), units: Units::M, robot: robot.map(Path::to_path_buf) }.scene(file)
 }
 
 /// Refuses a file that is not a scene before any error quotes it. The scene
@@ -119,6 +126,8 @@ struct Loader<'a> {
     path: &'a Path,
     base: PathBuf,
     units: Units,
+    /// The robot.toml chosen instead of the scene's `[robot] model`.
+    robot: Option<PathBuf>,
 }
 
 impl Loader<'_> {
@@ -358,11 +367,12 @@ impl Loader<'_> {
     }
 
     fn robot(&self, file: &SceneFile) -> Result<RobotRef> {
-        let Some(r) = &file.robot else { return Ok(RobotRef { model: None, base: Pose::identity(), gripper: None }) };
+        let Some(r) = &file.robot else { return Ok(RobotRef { model: self.robot.clone(), base: Pose::identity(), gripper: None }) };
+        // A name without a path separator or extension is a bundled robot's.
         let model = match &r.model {
             Some(m) => {
-                let resolved = self.base.join(m);
-                if !resolved.is_file() {
+                let resolved = crate::robot::bundled::resolve_robot(m, &self.base).map_err(|reason| self.err("robot.model", reason))?;
+                if !crate::robot::bundled::is_robot_name(m) && !resolved.is_file() {
                     return Err(self.err("robot.model", format!("{} does not exist", resolved.display())));
                 }
                 Some(resolved)
@@ -382,7 +392,8 @@ impl Loader<'_> {
             Some(g) => Some(GripperChoice::Bundled(g.clone())),
             None => None,
         };
-        Ok(RobotRef { model, base, gripper })
+        // A robot chosen for the run (`--robot`) replaces the scene's own.
+        Ok(RobotRef { model: self.robot.clone().or(model), base, gripper })
     }
 
     fn table(&self, file: &SceneFile, default: Table) -> Result<Table> {
