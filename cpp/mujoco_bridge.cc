@@ -81,7 +81,7 @@ thread_local std::string injected_message;
 
 // The names of the guarded regions, for inject_mujoco_error.
 const char* const kSites[] = {"in-memory model file", "simulation_new", "step", "joint_positions",
-                              "body_pose", "body_contacts", "set_joint_positions", "compensate",
+                              "body_pose", "body_contacts", "body_wrench", "set_joint_positions", "compensate",
                               "renderer_init", "render", "mujoco_body_poses"};
 
 [[noreturn]] void on_mujoco_error(const char* message) {
@@ -532,6 +532,66 @@ rust::Vec<BodyForce> Simulation::body_contacts(rust::Str body) const {
     if (other[c] >= 0) force[other_name[c] ? other_name[c] : "world"] += normal[c];
   rust::Vec<BodyForce> out;
   for (const auto& [body_name, f] : force) out.push_back(BodyForce{rust::String(body_name), f});
+  return out;
+}
+
+// The contact force of `contact` on body `id` (one of its two bodies) in the
+// world frame, and its torque about the body's frame origin, added to
+// `wrench`. MuJoCo's contact frame has the normal (from geom1 to geom2) as its
+// first row, the tangents as the next two; mj_contactForce gives the force
+// and torque that geom1 exerts on geom2 in that frame, so geom1's body gets
+// their opposite. Plain C data only: called inside a guarded region.
+void add_contact_wrench(const mjModel* m, const mjData* d, int c, int id, double* wrench) {
+  const mjContact* contact = d->contact + c;
+  mjtNum local[6];
+  mj_contactForce(m, d, c, local);
+  const double sign = m->geom_bodyid[contact->geom2] == id ? 1.0 : -1.0;
+  double force[3] = {0.0, 0.0, 0.0};
+  double torque[3] = {0.0, 0.0, 0.0};
+  for (int axis = 0; axis < 3; ++axis)
+    for (int i = 0; i < 3; ++i) {
+      force[i] += sign * local[axis] * contact->frame[3 * axis + i];
+      torque[i] += sign * local[3 + axis] * contact->frame[3 * axis + i];
+    }
+  const double* origin = d->xpos + 3 * id;
+  const double r[3] = {contact->pos[0] - origin[0], contact->pos[1] - origin[1], contact->pos[2] - origin[2]};
+  const double moment[3] = {r[1] * force[2] - r[2] * force[1], r[2] * force[0] - r[0] * force[2], r[0] * force[1] - r[1] * force[0]};
+  for (int i = 0; i < 3; ++i) {
+    wrench[i] += force[i];
+    wrench[3 + i] += torque[i] + moment[i];
+  }
+}
+
+rust::Vec<double> Simulation::body_wrench(rust::Str body, rust::Slice<const rust::String> excluded) const {
+  const mjModel* const m = static_cast<mjModel*>(model_);
+  const mjData* const d = static_cast<mjData*>(data_);
+  check_usable();
+  const std::vector<std::string> name{std::string(body.data(), body.size())};
+  const int id = lookup("body_wrench", m, mjOBJ_BODY, name)[0];
+  if (id < 0) throw std::invalid_argument("no body " + name[0]);
+  const std::vector<std::string> others = to_strings(excluded);
+  const std::vector<int> skip = lookup("body_wrench", m, mjOBJ_BODY, others);
+  for (std::size_t k = 0; k < skip.size(); ++k)
+    if (skip[k] < 0) throw std::invalid_argument("no body " + others[k]);
+  const int* const ps = skip.data();
+  const std::size_t nskip = skip.size();
+  const int ncon = d->ncon > 0 ? d->ncon : 0;
+  double wrench[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  guarded("body_wrench", [&] {
+    for (int c = 0; c < ncon; ++c) {
+      const mjContact* contact = d->contact + c;
+      const int b1 = m->geom_bodyid[contact->geom1];
+      const int b2 = m->geom_bodyid[contact->geom2];
+      if (b1 != id && b2 != id) continue;
+      const int other = b1 == id ? b2 : b1;
+      bool excluded_body = false;
+      for (std::size_t k = 0; k < nskip; ++k) excluded_body = excluded_body || ps[k] == other;
+      if (!excluded_body) add_contact_wrench(m, d, c, id, wrench);
+    }
+  });
+  rust::Vec<double> out;
+  out.reserve(6);
+  for (double w : wrench) out.push_back(w);
   return out;
 }
 

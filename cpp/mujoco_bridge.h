@@ -60,6 +60,11 @@ class Simulation {
   // The bodies in contact with `body` now (each once, sorted by name), with
   // the total normal force on it from each, N.
   rust::Vec<BodyForce> body_contacts(rust::Str body) const;
+  // The net contact wrench on `body` now from every contact but those with the
+  // bodies named in `excluded` (an unknown name throws): force x y z (N) and
+  // torque x y z about the body's frame origin (N m), both in the world frame.
+  // Throws on an unknown body.
+  rust::Vec<double> body_wrench(rust::Str body, rust::Slice<const rust::String> excluded) const;
   // Sets qpos of named joints and recomputes everything (mj_forward; no time passes).
   void set_joint_positions(rust::Slice<const rust::String> joints, rust::Slice<const double> values);
   // Marks the joints whose dofs get gravity compensation.

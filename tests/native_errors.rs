@@ -116,6 +116,7 @@ fn mujoco_errors_while_reading_the_state_are_errs() {
     sim.step(&[], 400, false).expect("the box lands");
     injected("body_pose", || sim.body_pose("box"));
     injected("body_contacts", || sim.body_contacts("box"));
+    injected("body_wrench", || sim.body_wrench("box", &[]));
     injected("joint_positions", || sim.joint_positions(&["z".to_string()]));
     injected("compensate", || sim.compensate(&["z".to_string()]));
     // These regions change nothing: the simulation still works, and the box
@@ -126,6 +127,7 @@ fn mujoco_errors_while_reading_the_state_are_errs() {
     assert_eq!(contacts[0].0, "world");
     assert!(contacts[0].1 > 0.0, "{contacts:?}");
     assert!(mujoco_reason(sim.body_pose("nobody")).contains("no body nobody"));
+    assert!(mujoco_reason(sim.body_wrench("box", &["nobody".to_string()])).contains("no body nobody"));
 }
 
 #[test]

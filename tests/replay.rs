@@ -299,9 +299,10 @@ fn the_schedule_hands_out_each_samples_moments_as_a_scan_of_every_step_finds_the
     let samples = 300;
     let marks: Vec<Marks> = (0..40)
         .map(|_| {
-            let mut t = [pick(samples), pick(samples), pick(samples), pick(samples), pick(samples), pick(samples)];
+            let mut t = [0; 9].map(|_| pick(samples));
             t.sort();
-            Marks { side: [None, Some(0), Some(1)][pick(3)], held: (t[0], t[3]), transfer: (t[1], t[2]), released: t[4], settled: t[5] }
+            let side = [None, Some(0), Some(1)][pick(3)];
+            Marks { side, held: (t[0], t[5]), transfer: (t[1], t[2]), insert: (t[3], t[4]), retreat: (t[6], t[7]), released: t[7], settled: t[8] }
         })
         .collect();
     let mut schedule = Schedule::new(&marks);
@@ -316,6 +317,7 @@ fn the_schedule_hands_out_each_samples_moments_as_a_scan_of_every_step_finds_the
             assert_eq!(has(Moment::HoldEnds), held && m.held.1 == i, "step {s} at {i}");
             assert_eq!(has(Moment::TransferStarts), m.transfer.0 == i);
             assert_eq!(has(Moment::TransferEnds), m.transfer.1 == i && m.transfer.1 > m.transfer.0);
+            assert_eq!(has(Moment::InsertStarts), m.insert.0 == i);
             assert_eq!(has(Moment::Released), m.released == i);
             assert_eq!(has(Moment::Settled), m.settled == i);
         }

@@ -30,6 +30,26 @@ fn a_dropped_box_rests_at_its_half_height() {
 }
 
 #[test]
+fn the_contact_wrench_on_a_resting_box_is_its_weight_and_excluding_its_support_leaves_none() {
+    // A 0.5 kg box (0.04 x 0.06 x 0.03 m at 694.4 kg/m^3) resting off-centre
+    // of its frame: the floor pushes up with m g, and the torque about the
+    // box's origin is that of the support under its centre (zero) up to
+    // rounding; a box pressed sideways against a wall feels the wall.
+    let xml = format!(
+        r#"{HEADER}<worldbody><geom name="floor" type="plane" size="1 1 0.1"/>
+        <body name="box" pos="0.1 0.2 0.3"><freejoint/><geom type="box" size="0.02 0.03 0.015" density="694.444444"/></body></worldbody></mujoco>"#
+    );
+    let mut sim = Simulation::from_mjcf(&xml).expect("model");
+    sim.step(&[], 1000, false).expect("step");
+    let w = sim.body_wrench("box", &[]).expect("wrench");
+    let weight = 0.04 * 0.06 * 0.03 * 694.444444 * 9.81;
+    assert!((w.force.z - weight).abs() < 0.01 * weight && w.force.x.abs() < 1e-3 && w.force.y.abs() < 1e-3, "{w:?}, weight {weight}");
+    assert!(w.torque.norm() < 1e-3, "{w:?}");
+    let none = sim.body_wrench("box", &["world".to_string()]).expect("wrench");
+    assert_eq!(none.force.norm(), 0.0, "the floor is the world body");
+}
+
+#[test]
 fn a_position_controlled_joint_reaches_its_target() {
     let xml = format!(
         r#"{HEADER}<worldbody><body name="link"><joint name="hinge" type="hinge" axis="0 0 1" damping="2" armature="0.01"/>

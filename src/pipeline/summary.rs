@@ -60,6 +60,10 @@ pub(super) fn verification_failures(simulation: &SimulationReport) -> Vec<String
         if !v.disturbed.is_empty() {
             why.push(format!("disturbed {}", v.disturbed.join(", ")));
         }
+        for m in &v.missing_contacts {
+            why.push(format!("{:.2} mm off its contact with {}", m.gap_mm, m.with));
+        }
+        why.extend(v.correction_failures.iter().cloned());
         out.push(format!("{}: {}", v.part, why.join(", ")));
     }
     if out.is_empty() && !simulation.success {
@@ -74,7 +78,7 @@ mod tests {
     use crate::sim::execute::StepVerdict;
 
     fn verdict(part: &str, success: bool) -> StepVerdict {
-        StepVerdict { part: part.into(), position_error_mm: 3.95, orientation_error_deg: 0.5, held: true, slip_mm: 0.2, stable_after_release: success, disturbed: if success { vec![] } else { vec!["base".into()] }, transfer_contacts: vec![], success }
+        StepVerdict { part: part.into(), position_error_mm: 3.95, orientation_error_deg: 0.5, held: true, slip_mm: 0.2, stable_after_release: success, disturbed: if success { vec![] } else { vec!["base".into()] }, transfer_contacts: vec![], insertion: None, contacts_ok: true, missing_contacts: vec![], largest_contact_gap_mm: 0.0, correction_failures: vec![], success }
     }
 
     #[test]

@@ -179,7 +179,9 @@ fn read_step(s: &Value, k: usize, scene: &Scene, robot: &Robot) -> std::result::
         part,
         arm: arm.to_string(),
         transfer: span("transfer", false)?,
+        insert: span("insert", false)?,
         held: (span("grasp", false)?.0, span("release", false)?.0),
+        retreat: span("retreat", false)?,
         released: span("retreat", false)?.1,
         settled: span("transit", true)?.1,
     };
@@ -212,13 +214,13 @@ fn segment_spans(segments: &[Value], k: usize) -> std::result::Result<Vec<Span<'
 
 /// The phases of a step in order: the hand closes, carries the part (for at
 /// least one sample: a transfer of no time would place a part it never
-/// carried), lets go, retreats, and the step ends.
+/// carried), inserts it, lets go, retreats, and the step ends.
 fn check_phases(t: &StepTiming) -> std::result::Result<(), String> {
-    let order = [t.held.0, t.transfer.0, t.transfer.1, t.held.1, t.released, t.settled];
+    let order = [t.held.0, t.transfer.0, t.transfer.1, t.insert.0, t.insert.1, t.held.1, t.retreat.0, t.retreat.1, t.settled];
     if order.windows(2).any(|w| w[0] > w[1] + TIME_TOLERANCE) {
         return Err(format!(
-            "phase times must increase: grasp {:.3} s, transfer {:.3}..{:.3} s, release {:.3} s, released {:.3} s, settled {:.3} s",
-            order[0], order[1], order[2], order[3], order[4], order[5]
+            "phase times must increase: grasp {:.3} s, transfer {:.3}..{:.3} s, insert {:.3}..{:.3} s, release {:.3} s, retreat {:.3}..{:.3} s, settled {:.3} s",
+            order[0], order[1], order[2], order[3], order[4], order[5], order[6], order[7], order[8]
         ));
     }
     let sample = |time: f64| (time * SAMPLE_RATE).round();

@@ -1,11 +1,15 @@
 //! Execution of a timed plan on the simulated robot, and verification of
 //! every step: the fingers close under a force limit and the part is held by
-//! friction only (no weld); the part's slip in the hand during transfer, its
-//! pose error after release, whether it stays put, and whether earlier parts
-//! moved.
+//! friction only (no weld); insertions are compliant and corrected for the
+//! observed poses ([`super::insertion`]); the part's slip in the hand during
+//! transfer, its pose error after release, its contacts with what it should
+//! rest on ([`super::seated`]), whether it stays put, and whether earlier
+//! parts moved.
 
+use super::insertion::{corrected_end, joint_targets, Insertion, InsertionReport, Observation, Reference, Spans};
 use super::mjcf::{actuated_joints, part_body, write_mjcf, ARM_KP, ARM_KV};
 use super::schedule::{Marks, Moment, Schedule};
+use super::seated::{contact_state, seat_tolerance, MissingContact};
 use super::Simulation;
 use crate::error::Result;
 use crate::math::Pose;
@@ -13,7 +17,7 @@ use crate::motion::steps::{MotionPlan, SegmentKind};
 
 use crate::motion::trajectory::Trajectory;
 use crate::robot::Robot;
-use crate::scene::Scene;
+use crate::scene::{ContactGraph, Scene};
 use serde::Serialize;
 
 /// Physics steps per control sample (2 ms steps, 100 Hz samples).
@@ -43,6 +47,22 @@ pub struct StepVerdict {
     /// its transfer (MuJoCo body names; "world" is the table): empty for a
     /// collision-free transfer. Reported, not part of `success`.
     pub transfer_contacts: Vec<String>,
+    /// The insertion: the corrections observed and applied at its start, and
+    /// the contact forces on the part (absent for a step without one).
+    pub insertion: Option<InsertionReport>,
+    /// Every contact of the assembled pose with the table and the parts
+    /// placed before it holds at the final simulated poses (gaps within
+    /// `contact_tolerance` + 0.5 mm, exact meshes; see [`super::seated`]).
+    pub contacts_ok: bool,
+    /// The contacts that do not.
+    pub missing_contacts: Vec<MissingContact>,
+    /// The largest gap among the part's contacts, mm.
+    pub largest_contact_gap_mm: f64,
+    /// Failures of this step found later, before an insertion: the part
+    /// found more than 2 mm or 2 degrees off its goal before a part that
+    /// mates with it was inserted, or (for this step) the part more than that
+    /// off its planned grasp before its own insertion.
+    pub correction_failures: Vec<String>,
     pub success: bool,
 }
 
@@ -77,10 +97,14 @@ pub struct StepTiming {
     pub arm: String,
     /// The transfer (part in hand, OMPL path): start and end.
     pub transfer: (f64, f64),
+    /// The insertion (the straight line into the assembly, along -n_o): start and end.
+    pub insert: (f64, f64),
     /// From the start of the grasp to the start of the release: the hand
     /// squeezes (its position target is beyond the part's width).
     pub held: (f64, f64),
-    /// End of the retreat after release.
+    /// The retreat after release: start and end.
+    pub retreat: (f64, f64),
+    /// End of the retreat after release (= `retreat.1`).
     pub released: f64,
     /// End of the step (the arm is back home).
     pub settled: f64,
@@ -100,7 +124,9 @@ pub fn step_timings(plan: &MotionPlan, spans: &[Vec<(f64, f64)>]) -> Vec<StepTim
                 part: s.part,
                 arm: s.arm.clone(),
                 transfer: find(SegmentKind::Transfer, false),
+                insert: find(SegmentKind::Insert, false),
                 held: (find(SegmentKind::Grasp, false).0, find(SegmentKind::Release, false).0),
+                retreat: find(SegmentKind::Retreat, false),
                 released: find(SegmentKind::Retreat, false).1,
                 settled: find(SegmentKind::Transit, true).1,
             }
@@ -168,6 +194,7 @@ pub fn execute_timed(
         // sample does not grow with the number of steps.
         let now = run.schedule.at(i);
         run.hold(now.clone());
+        run.insertion_sample(trajectory, i, now.clone())?;
         run.controls(trajectory, i, &mut ctrl);
         run.sim.step(&ctrl, STEPS_PER_SAMPLE, true)?;
         observer(Event::Progress { done: i + 1, total: n })?;
@@ -216,6 +243,21 @@ struct Execution<'a> {
     at_release: Vec<Option<Pose>>,
     verdicts: Vec<StepVerdict>,
     unstable_at_s: Option<f64>,
+    /// The assembled scene's contacts: the mates of an insertion, and what a
+    /// placed part must rest on.
+    graph: ContactGraph,
+    /// The movable joint (model order) of each trajectory column.
+    joint_columns: Vec<usize>,
+    /// Per robot arm group, the control index of each of its joints.
+    arm_ctrl: Vec<Vec<Option<usize>>>,
+    /// The insertion under way (steps follow each other: at most one).
+    insertion: Option<Insertion>,
+    /// This sample's commanded joints of the inserting arm: (arm, group values).
+    command: Option<(usize, Vec<f64>)>,
+    /// Per step, its insertion once it is over.
+    insertions: Vec<Option<InsertionReport>>,
+    /// Per step, its failures found before a later insertion.
+    late_failures: Vec<Vec<String>>,
 }
 
 /// The two hands, left then right: a trajectory's gripper columns.
@@ -247,6 +289,8 @@ impl<'a> Execution<'a> {
             .map(|t| Marks {
                 side: SIDES.iter().position(|side| *side == t.arm),
                 transfer: (index_of(t.transfer.0), index_of(t.transfer.1)),
+                insert: (index_of(t.insert.0), index_of(t.insert.1)),
+                retreat: (index_of(t.retreat.0), index_of(t.retreat.1)),
                 held: (index_of(t.held.0), index_of(t.held.1)),
                 released: index_of(t.released),
                 settled: index_of(t.settled),
@@ -259,6 +303,7 @@ impl<'a> Execution<'a> {
             .iter()
             .map(|(side, joints)| (side.clone(), robot.model.joints.iter().filter(|j| joints.contains(&j.name)).map(|j| robot.model.links[j.child].name.clone()).collect()))
             .collect();
+        let arm_ctrl = robot.arms.iter().map(|a| a.joints.iter().map(|&j| arm.iter().position(|n| *n == robot.model.joints[j].name)).collect()).collect();
         let finger_sides = fingers.iter().map(|f| SIDES.iter().position(|side| robot.grippers.get(*side).is_some_and(|js| js.contains(f))).unwrap_or(0)).collect();
         Ok(Execution {
             scene,
@@ -282,6 +327,13 @@ impl<'a> Execution<'a> {
             at_release: vec![None; timings.len()],
             verdicts: Vec::new(),
             unstable_at_s: None,
+            graph: ContactGraph::build(scene),
+            joint_columns: crate::motion::timing::trajectory_joints(robot),
+            arm_ctrl,
+            insertion: None,
+            command: None,
+            insertions: vec![None; timings.len()],
+            late_failures: vec![Vec::new(); timings.len()],
         })
     }
 
@@ -296,6 +348,15 @@ impl<'a> Execution<'a> {
             let velocity = (next[c] - prev[c]) / (2.0 * self.dt);
             ctrl[k] = q[c] + ARM_KV / ARM_KP * velocity;
         }
+        // An inserting arm goes where its insertion commands (the planned
+        // velocity feed forward stays).
+        if let Some((arm, targets)) = &self.command {
+            for (g, slot) in self.arm_ctrl[*arm].iter().enumerate() {
+                if let (Some(k), Some(v)) = (*slot, targets.get(g)) {
+                    ctrl[k] += v - q[self.columns[k]];
+                }
+            }
+        }
         let openings = trajectory.grippers[i];
         for k in 0..self.fingers.len() {
             let side = self.finger_sides[k];
@@ -303,6 +364,102 @@ impl<'a> Execution<'a> {
             let q = (self.strokes[side] - openings[side]) / 2.0;
             ctrl[self.arm.len() + k] = if holding { q + SQUEEZE } else { q };
         }
+    }
+
+    /// The full configuration (movable joints, model order) of trajectory
+    /// sample `i`; the fingers (not in the trajectory) at 0.
+    fn configuration(&self, trajectory: &Trajectory, i: usize) -> Vec<f64> {
+        let mut q = vec![0.0; self.robot.model.dof()];
+        for (c, &m) in self.joint_columns.iter().enumerate() {
+            if let (Some(slot), Some(v)) = (q.get_mut(m), trajectory.samples[i].get(c)) {
+                *slot = *v;
+            }
+        }
+        q
+    }
+
+    /// The planned TCP pose (world) of robot arm `arm` at sample `i`, and the
+    /// sample's full configuration.
+    fn planned_tcp(&self, arm: usize, trajectory: &Trajectory, i: usize) -> (Pose, Vec<f64>) {
+        let q = self.configuration(trajectory, i);
+        let a = &self.robot.arms[arm];
+        let g = a.group_values(&self.robot.model, &q);
+        (self.scene.robot.base * a.tcp_pose(&self.robot.model, &q, &g), q)
+    }
+
+    /// The MuJoCo body of an arm's TCP link.
+    fn tcp_body(&self, arm: &str) -> String {
+        self.robot.arm(arm).map(|a| self.robot.model.links[a.tcp_link].name.clone()).unwrap_or_default()
+    }
+
+    /// The insertions' work at sample `i`, before its controls: one starting
+    /// among the moments `now` (observed and corrected), the contact wrench
+    /// on the part while it is inserted, and the inserting arm's joints.
+    fn insertion_sample(&mut self, trajectory: &Trajectory, i: usize, now: std::ops::Range<usize>) -> Result<()> {
+        for k in now {
+            let e = self.schedule.event(k);
+            if e.moment == Moment::InsertStarts {
+                self.begin_insertion(e.step, trajectory)?;
+            }
+        }
+        self.command = None;
+        let Some(mut x) = self.insertion.take() else { return Ok(()) };
+        let (nominal, q) = self.planned_tcp(x.arm, trajectory, i);
+        if x.inserting(i) {
+            let t = &self.timings[x.step];
+            let body = part_body(&self.scene.parts[t.part].name);
+            let fingers = self.finger_bodies.get(&t.arm).map(Vec::as_slice).unwrap_or(&[]);
+            let wrench = self.sim.body_wrench(&body, fingers)?;
+            let part = self.sim.body_pose(&body)?;
+            let tcp = self.sim.body_pose(&self.tcp_body(&t.arm))?.translation.vector;
+            x.sense(i, &wrench, &part, &tcp, &nominal.translation.vector, self.dt);
+        }
+        let target = self.scene.robot.base.inverse() * x.command(i, &nominal);
+        self.command = Some((x.arm, joint_targets(&self.robot.arms[x.arm], &self.robot.model, &q, &target)));
+        if x.done(i) {
+            self.insertions[x.step] = Some(x.report);
+        } else {
+            self.insertion = Some(x);
+        }
+        Ok(())
+    }
+
+    /// Step `s`'s insertion starts: the parts it mates with that are placed
+    /// and the part in the hand are observed, the insertion's end corrected,
+    /// and corrections above the limit charged to the steps that left them.
+    fn begin_insertion(&mut self, s: usize, trajectory: &Trajectory) -> Result<()> {
+        if let Some(old) = self.insertion.take() {
+            self.insertions[old.step] = Some(old.report);
+        }
+        let t = &self.timings[s];
+        let Some(arm) = self.robot.arms.iter().position(|a| a.name == t.arm) else { return Ok(()) };
+        let m = self.marks[s];
+        let (start, _) = self.planned_tcp(arm, trajectory, m.insert.0);
+        let (end, _) = self.planned_tcp(arm, trajectory, m.insert.1);
+        let part = &self.scene.parts[t.part];
+        let (mut mates, mut mate_steps) = (Vec::new(), Vec::new());
+        for (k, earlier) in self.timings[..s].iter().enumerate() {
+            let area: f64 = self.graph.between(t.part, earlier.part).iter().map(|n| n.area).sum();
+            if area > 0.0 {
+                let other = &self.scene.parts[earlier.part];
+                mates.push((other.name.clone(), other.goal, self.sim.body_pose(&part_body(&other.name))?, area));
+                mate_steps.push(k);
+            }
+        }
+        let part_now = self.sim.body_pose(&part_body(&part.name))?;
+        let tcp_now = self.sim.body_pose(&self.tcp_body(&t.arm))?;
+        let (target, grip, corrections) = corrected_end(&Observation { part: part.name.clone(), goal: part.goal, tcp_end: end, part_now, tcp_now, mates });
+        for (k, c) in corrections.iter().enumerate().filter(|(_, c)| !c.applied) {
+            let off = format!("{:.2} mm and {:.2} deg", c.position_mm, c.orientation_deg);
+            let limit = "more than the 2 mm and 2 deg an insertion corrects";
+            match c.reference {
+                Reference::PlacedPart => self.late_failures[mate_steps[k]].push(format!("{off} off its goal when {} was to be inserted onto it: {limit}", part.name)),
+                Reference::Grasp => self.late_failures[s].push(format!("{off} off its planned grasp when its insertion started: {limit}")),
+            }
+        }
+        let spans = Spans { insert: m.insert, retreat: m.retreat };
+        self.insertion = Some(Insertion::new(s, arm, spans, (&start, &end), (&target, &grip), corrections));
+        Ok(())
     }
 
     /// Which hands squeeze from sample `now` on: the holds starting and ending there.
@@ -333,7 +490,7 @@ impl<'a> Execution<'a> {
             let e = self.schedule.event(k);
             let s = e.step;
             match e.moment {
-                Moment::HoldStarts | Moment::HoldEnds => {}
+                Moment::HoldStarts | Moment::HoldEnds | Moment::InsertStarts => {}
                 Moment::TransferStarts => {
                     self.grip_start = Some(self.grip(s)?);
                     if self.marks[s].transfer.1 > i + 1 {
@@ -371,8 +528,7 @@ impl<'a> Execution<'a> {
     /// Step `s`'s part in its arm's TCP frame.
     fn grip(&self, s: usize) -> Result<Pose> {
         let step = &self.timings[s];
-        let tcp = self.robot.arm(&step.arm).map(|a| self.robot.model.links[a.tcp_link].name.clone()).unwrap_or_default();
-        Ok(self.sim.body_pose(&tcp)?.inverse() * self.sim.body_pose(&part_body(&self.scene.parts[step.part].name))?)
+        Ok(self.sim.body_pose(&self.tcp_body(&step.arm))?.inverse() * self.sim.body_pose(&part_body(&self.scene.parts[step.part].name))?)
     }
 
     /// The verdict on step `s`, now that it has ended.
@@ -390,6 +546,11 @@ impl<'a> Execution<'a> {
         }
         let held = self.slips[s] < 0.005;
         let stable = moved.0 < 0.0005 && moved.1 < 0.5f64.to_radians();
+        let poses = self.scene.parts.iter().map(|p| self.sim.body_pose(&part_body(&p.name))).collect::<Result<Vec<Pose>>>()?;
+        let placed: Vec<usize> = self.timings[..s].iter().map(|t| t.part).collect();
+        let contacts = contact_state(self.scene, &self.graph, self.timings[s].part, &placed, &poses, seat_tolerance(self.scene));
+        let contacts_ok = contacts.missing.is_empty();
+        let insertion = self.insertions[s].clone().or_else(|| self.insertion.as_ref().filter(|x| x.step == s).map(|x| x.report.clone()));
         Ok(StepVerdict {
             part: part.name.clone(),
             position_error_mm: crate::math::round9(dp * 1e3),
@@ -397,15 +558,28 @@ impl<'a> Execution<'a> {
             held,
             slip_mm: crate::math::round9(self.slips[s] * 1e3),
             stable_after_release: stable,
-            success: held && stable && disturbed.is_empty() && dp <= POSITION_TOLERANCE && dr <= ORIENTATION_TOLERANCE,
+            success: held && stable && contacts_ok && disturbed.is_empty() && dp <= POSITION_TOLERANCE && dr <= ORIENTATION_TOLERANCE,
             disturbed,
             transfer_contacts: self.transfer_contacts[s].iter().cloned().collect(),
+            insertion,
+            contacts_ok,
+            missing_contacts: contacts.missing,
+            largest_contact_gap_mm: crate::math::round9(contacts.largest_gap * 1e3),
+            // Filled in at the end: a later insertion may find some.
+            correction_failures: Vec::new(),
         })
     }
 
     /// The simulation section, `wall` seconds after the start.
-    fn report(self, wall: f64) -> SimulationReport {
+    fn report(mut self, wall: f64) -> SimulationReport {
         let simulated = self.sim.time();
+        for (s, failures) in self.late_failures.iter().enumerate().filter(|(_, f)| !f.is_empty()) {
+            let name = &self.scene.parts[self.timings[s].part].name;
+            if let Some(v) = self.verdicts.iter_mut().find(|v| &v.part == name) {
+                v.correction_failures = failures.clone();
+                v.success = false;
+            }
+        }
         SimulationReport {
             engine: format!("mujoco {}", super::mujoco_version()),
             grasp_model: "friction",

@@ -52,6 +52,8 @@ mod bridge {
         /// x y z qw qx qy qz.
         fn body_pose(self: &Simulation, body: &str) -> Result<Vec<f64>>;
         fn body_contacts(self: &Simulation, body: &str) -> Result<Vec<BodyForce>>;
+        /// Net contact force (N) and torque about the body's origin (N m), world frame, from every contact but those with `excluded`.
+        fn body_wrench(self: &Simulation, body: &str, excluded: &[String]) -> Result<Vec<f64>>;
         fn set_joint_positions(self: Pin<&mut Simulation>, joints: &[String], values: &[f64]) -> Result<()>;
         fn compensate(self: Pin<&mut Simulation>, joints: &[String]) -> Result<()>;
         fn time(self: &Simulation) -> f64;

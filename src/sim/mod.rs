@@ -1,4 +1,4 @@
-//! Simulation in MuJoCo. So far: the MuJoCo and EGL links (execution is a later stage).
+//! Simulation in MuJoCo: the MuJoCo and EGL links, the MJCF model, execution and verification.
 
 mod ffi;
 
@@ -39,7 +39,9 @@ pub fn mujoco_body_poses(model_text: &str, file_name: &str, joints: &[String], q
 }
 
 pub mod execute;
+pub mod insertion;
 pub mod schedule;
+pub mod seated;
 pub(crate) mod mjcf;
 
 /// A MuJoCo simulation (model and data), freed on drop.
@@ -67,9 +69,10 @@ pub mod testing {
     /// that tests reach the error path of entry points that have no natural
     /// MuJoCo error. One-shot and per thread. The sites are the bridge's entry
     /// points: "simulation_new", "step", "set_joint_positions",
-    /// "joint_positions", "body_pose", "body_contacts", "compensate",
-    /// "renderer_init", "render", "mujoco_body_poses", and "in-memory model
-    /// file" (the loading of any model text). An unknown site is an error.
+    /// "joint_positions", "body_pose", "body_contacts", "body_wrench",
+    /// "compensate", "renderer_init", "render", "mujoco_body_poses", and
+    /// "in-memory model file" (the loading of any model text). An unknown
+    /// site is an error.
     pub fn inject_mujoco_error(site: &str, message: &str) -> crate::Result<()> {
         super::ffi::inject_mujoco_error(site, message).map_err(super::native)
     }
@@ -121,6 +124,18 @@ impl Simulation {
         Ok(out.into_iter().map(|c| (c.body, c.force)).collect())
     }
 
+    /// The net contact wrench on `body` now from everything it touches but
+    /// the bodies named in `excluded` (e.g. the fingers holding it): force
+    /// (N) and torque (N m, about the body's frame origin), both in the
+    /// world frame. An unknown body, in either argument, is an error.
+    pub fn body_wrench(&self, body: &str, excluded: &[String]) -> crate::Result<Wrench> {
+        let w = self.inner.body_wrench(body, excluded).map_err(native)?;
+        match w.as_slice() {
+            [fx, fy, fz, tx, ty, tz] => Ok(Wrench { force: crate::math::Vec3::new(*fx, *fy, *fz), torque: crate::math::Vec3::new(*tx, *ty, *tz) }),
+            _ => Err(crate::Error::Native { library: "mujoco", reason: format!("body_wrench returned {} numbers, not 6", w.len()) }),
+        }
+    }
+
     /// How often MuJoCo reset an unstable state (bad position, velocity or
     /// acceleration) or dropped contacts or constraints for lack of room
     /// (`<size njmax nconmax>`) so far; anything after the first is meaningless.
@@ -132,6 +147,15 @@ impl Simulation {
     pub fn time(&self) -> f64 {
         self.inner.time()
     }
+}
+
+/// A force and a torque on a body, world frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Wrench {
+    /// Force, N.
+    pub force: crate::math::Vec3,
+    /// Torque about the body's frame origin, N m.
+    pub torque: crate::math::Vec3,
 }
 
 /// An offscreen renderer of a simulation (surfaceless EGL, Mesa llvmpipe; no GPU needed).

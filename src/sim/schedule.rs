@@ -12,6 +12,10 @@ pub struct Marks {
     pub side: Option<usize>,
     /// The transfer: start and end.
     pub transfer: (usize, usize),
+    /// The insertion (the straight line into the assembly): start and end.
+    pub insert: (usize, usize),
+    /// The retreat after the release: start and end.
+    pub retreat: (usize, usize),
     /// From the grasp to the release: the hand squeezes (end excluded).
     pub held: (usize, usize),
     /// The end of the retreat.
@@ -32,6 +36,9 @@ pub enum Moment {
     TransferStarts,
     /// The transfer ends (a sample after it started): the slip is measured.
     TransferEnds,
+    /// The insertion starts: the placed parts and the grasp are observed,
+    /// and the compliant, corrected insertion takes over the arm.
+    InsertStarts,
     /// The retreat has ended: the part's pose after release is taken.
     Released,
     /// The step has ended: its verdict.
@@ -60,7 +67,7 @@ pub struct Schedule {
 impl Schedule {
     /// The schedule of `marks` (one per step).
     pub fn new(marks: &[Marks]) -> Schedule {
-        let mut events = Vec::with_capacity(marks.len() * 6);
+        let mut events = Vec::with_capacity(marks.len() * 7);
         for (step, m) in marks.iter().enumerate() {
             let mut add = |sample: usize, moment: Moment| events.push(Scheduled { sample, step, moment });
             // An empty hold changes nothing: it is left out.
@@ -73,6 +80,7 @@ impl Schedule {
             if m.transfer.1 > m.transfer.0 {
                 add(m.transfer.1, Moment::TransferEnds);
             }
+            add(m.insert.0, Moment::InsertStarts);
             add(m.released, Moment::Released);
             add(m.settled, Moment::Settled);
         }
