@@ -18,6 +18,7 @@ mod motion;
 mod robot;
 mod steps;
 mod simulation;
+mod insertion;
 mod end_to_end;
 mod seed_scenes;
 mod bad_inputs;

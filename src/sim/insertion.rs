@@ -31,8 +31,12 @@ use crate::math::{na, round9, Pose, Rotation, Vec3};
 use crate::robot::{Arm, KinematicModel};
 use serde::Serialize;
 
-/// Axial contact force above which the commanded TCP stops advancing and backs off, N.
-pub const FORCE_LIMIT: f64 = 10.0;
+/// Axial contact force above which the commanded TCP stops advancing and
+/// backs off, N. Below what the grip holds by friction (two 20 N pads at
+/// friction 1: 40 N), above what a zero-clearance square peg's walls take
+/// (measured: at 15 N it stays 4.8 mm short of the floor, at 20 N 1.4 mm,
+/// at 25 N it seats; docs/motion.md).
+pub const FORCE_LIMIT: f64 = 25.0;
 /// Back-off speed per newton above the limit (and return speed per newton
 /// below it), m/(N s). The arm's stiffness at the TCP is about 25 kN/m (4000
 /// N m/rad joint servos, ~0.4 m levers), so one 10 ms sample of this gain
@@ -255,7 +259,9 @@ impl Insertion {
             tracking_deg: 0.0,
         };
         let tracking = (Vec3::zeros(), Vec3::zeros());
-        Insertion { step, arm, spans, axis, start, length, pivot: end, shift, turn, backoff: 0.0, twist: 0.0, last_nominal: None, grip: *grip, tracking, touched: false, last_desired: None, report }
+        // A grasp off by more than the limit is not corrected, by tracking either.
+        let touched = report.corrections.iter().any(|c| c.reference == Reference::Grasp && !c.applied);
+        Insertion { step, arm, spans, axis, start, length, pivot: end, shift, turn, backoff: 0.0, twist: 0.0, last_nominal: None, grip: *grip, tracking, touched, last_desired: None, report }
     }
 
     /// Whether sample `i` is the insertion's (its force is sensed).
