@@ -175,11 +175,13 @@ fn read_step(s: &Value, k: usize, scene: &Scene, robot: &Robot) -> std::result::
         let g = if last { found.last() } else { found.next() };
         g.map(|g| (g.start, g.end)).ok_or_else(|| (field("segments"), format!("no {kind} segment")))
     };
+    let transfer = span("transfer", false)?;
     let timing = StepTiming {
         part,
         arm: arm.to_string(),
-        transfer: span("transfer", false)?,
-        insert: span("insert", false)?,
+        transfer,
+        // A step without an insertion segment has none: nothing is corrected or compliant.
+        insert: span("insert", false).unwrap_or((transfer.1, transfer.1)),
         held: (span("grasp", false)?.0, span("release", false)?.0),
         retreat: span("retreat", false)?,
         released: span("retreat", false)?.1,

@@ -434,6 +434,9 @@ impl<'a> Execution<'a> {
         let t = &self.timings[s];
         let Some(arm) = self.robot.arms.iter().position(|a| a.name == t.arm) else { return Ok(()) };
         let m = self.marks[s];
+        if m.insert.1 <= m.insert.0 {
+            return Ok(());
+        }
         let (start, _) = self.planned_tcp(arm, trajectory, m.insert.0);
         let (end, _) = self.planned_tcp(arm, trajectory, m.insert.1);
         let part = &self.scene.parts[t.part];

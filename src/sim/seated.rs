@@ -21,12 +21,13 @@ use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::Triangle;
 use serde::Serialize;
 
-/// What MuJoCo's soft contacts add to the scene's contact tolerance, m: a
-/// part seated in the simulation shows gaps of up to about 0.1 mm against
-/// its exact meshes on the seed scenes (penetration, the inner boxes of
-/// curved parts and the errors within the 2 mm criterion), so 0.5 mm more
-/// than the tolerance that defined the contacts separates resting from
-/// resting short of the seat (docs/motion.md).
+/// What the simulation adds to the scene's contact tolerance, m. Measured on
+/// the seed scenes, the largest gap of a contact of a verified part is 0.03
+/// mm (soma), 0.46 mm (the switch's capacitors, whose side walls are within
+/// 0.5 mm at the goal) and 0.63 mm (the beam): soft contacts sink a resting
+/// part by about 0.02 mm, the rest is the part's error within the 2 mm
+/// criterion. 0.5 mm more than the tolerance that defined the contacts
+/// passes those and fails a part 1.5 mm short of its seat (docs/motion.md).
 pub const SEAT_SLACK: f64 = 0.0005;
 
 /// The largest gap of a contact that holds, m: `contact_tolerance` + [`SEAT_SLACK`].
