@@ -19,6 +19,7 @@ mod robot;
 mod own_robot;
 mod steps;
 mod simulation;
+mod insertion;
 mod end_to_end;
 mod seed_scenes;
 mod bad_inputs;
