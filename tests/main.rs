@@ -12,6 +12,7 @@ mod math;
 mod native;
 mod scene_validation;
 mod sweep;
+mod clearing;
 mod grasps;
 mod sequence;
 mod motion;

@@ -3,7 +3,9 @@
 //! and swept-volume checks. Everything here is in metres.
 
 pub mod broad_phase;
+pub mod clearing;
 pub mod contacts;
+pub mod convex_cells;
 pub(crate) mod inner_boxes;
 pub mod interference;
 pub mod io;

@@ -5,9 +5,10 @@
 
 use super::gripper::HandBox;
 use super::Grasp;
+use crate::geometry::clearing::shape_clearing_distance;
 use crate::geometry::proximity::intersects_convex;
 use crate::geometry::{Decomposition, Solid};
-use crate::math::{Point3, Pose};
+use crate::math::{Point3, Pose, Vec3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::query;
 use parry3d_f64::shape::{Cuboid, Shape, SharedShape};
@@ -141,6 +142,21 @@ pub fn hand_collision(hand: &HandShape, tcp_world: &Pose, obstacles: &Obstacles)
         }
     }
     None
+}
+
+/// How far the hand (TCP at `tcp_world`) must move along the unit vector
+/// `direction` (world) before every one of its boxes is farther than
+/// `tolerance` from every solid (at world poses) for good: where a retreat
+/// has cleared the assembly, m.
+pub fn hand_clearing(hand: &HandShape, tcp_world: &Pose, direction: &Vec3, solids: &[(&Solid, Pose)], tolerance: f64) -> f64 {
+    let mut clearing: f64 = 0.0;
+    for (_, local, cuboid) in &hand.boxes {
+        let pose = tcp_world * local;
+        for (solid, solid_pose) in solids {
+            clearing = clearing.max(shape_clearing_distance(cuboid, &pose, direction, solid, solid_pose, tolerance));
+        }
+    }
+    clearing
 }
 
 /// Whether the hand at `grasp` on a part at `part_pose` collides with `obstacles`.

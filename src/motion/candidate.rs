@@ -23,6 +23,8 @@ pub(super) struct Candidate<'a> {
     pub arm: &'a Arm,
     pub grasp_id: usize,
     pub direction: Vec3,
+    /// Where the insertion starts, m from the goal along `direction`.
+    pub insertion_distance: f64,
     pub placed: &'a [usize],
     pub waiting: &'a [usize],
     pub q_now: &'a [f64],
@@ -110,10 +112,25 @@ impl KeyPoses {
             pregrasp: back(grasp_start, o.pregrasp_distance),
             lift: up(grasp_start, Vec3::z() * o.lift_height),
             grasp_goal,
-            preinsert: up(grasp_goal, cand.direction * c.scene.planner.starting_offset),
-            retreat: back(grasp_goal, o.retreat_distance),
+            preinsert: up(grasp_goal, cand.direction * cand.insertion_distance),
+            retreat: back(grasp_goal, retreat_distance(c, cand, &grasp_goal)),
         }
     }
+}
+
+/// How far the hand backs off after the release: the step options' retreat
+/// distance, or farther when the open hand (the shape the grasp planner
+/// checked) still touches the assembly there: where it has cleared every
+/// placed part and this one, plus the starting offset.
+fn retreat_distance(c: &Context, cand: &Candidate, tcp_goal: &Pose) -> f64 {
+    let scene = c.scene;
+    let Some(hand) = c.grasps[cand.part].hands.get(cand.grasp_id) else {
+        return c.options.retreat_distance;
+    };
+    let solids: Vec<(&crate::geometry::Solid, Pose)> = cand.placed.iter().chain([&cand.part]).map(|&i| (scene.parts[i].solid.as_ref(), scene.parts[i].goal)).collect();
+    let back = tcp_goal.rotation * -Vec3::z();
+    let clearing = crate::grasp::collision::hand_clearing(hand, tcp_goal, &back, &solids, scene.planner.contact_tolerance);
+    c.options.retreat_distance.max(clearing + scene.planner.starting_offset)
 }
 
 /// The obstacles of a step, robot base frame: before the pick (this part at
@@ -165,6 +182,12 @@ impl Solver<'_> {
     /// `world` (another branch when the nearest one collides); `at` names the
     /// key pose.
     fn ik(&mut self, at: &'static str, target_world: &Pose, q_full: &[f64], reference: &[f64], world: &[Obstacle], held: Option<&Attached>) -> Outcome<Vec<f64>> {
+        Ok(self.ik_branches(at, target_world, q_full, reference, world, held)?.0)
+    }
+
+    /// The collision-free IK branches at `target_world` (up to six): the
+    /// nearest to `reference`, which [`Solver::ik`] returns, and the others.
+    fn ik_branches(&mut self, at: &'static str, target_world: &Pose, q_full: &[f64], reference: &[f64], world: &[Obstacle], held: Option<&Attached>) -> Outcome<(Vec<f64>, Vec<Vec<f64>>)> {
         let target = self.c.base.inverse() * target_world;
         let opt = IkOptions { seed: self.c.options.seed, ..IkOptions::default() };
         let p = target_world.translation.vector;
@@ -172,18 +195,25 @@ impl Solver<'_> {
         let solutions = ik::solve_several(&self.c.robot.model, self.arm, &target, q_full, reference, &opt, 6).map_err(|failure| StepFailure::Ik { at, target: position, failure })?;
         let held: Vec<Attached> = held.into_iter().cloned().collect();
         let mut first_hit = None;
+        let mut free = Vec::new();
         for s in solutions {
             let q = self.full(q_full, &s.q);
             let poses = self.c.robot.link_poses(&Pose::identity(), &q);
             match self.c.robot.collision.first_collision(&self.c.robot.model, &poses, world, &held) {
                 None => {
-                    self.record(s.position_error, s.orientation_error);
-                    return Ok(s.q);
+                    if free.is_empty() {
+                        self.record(s.position_error, s.orientation_error);
+                    }
+                    free.push(s.q);
                 }
                 Some(pair) => {
                     first_hit.get_or_insert((pair, s.q));
                 }
             }
+        }
+        let mut free = free.into_iter();
+        if let Some(nearest) = free.next() {
+            return Ok((nearest, free.collect()));
         }
         let (pair, configuration) = first_hit.unwrap_or_default();
         Err(StepFailure::IkCollides { at, target: position, pair, configuration })
@@ -252,8 +282,7 @@ fn solve_lines(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, q_open: &
     let q_grasp = last(&approach);
     let lift = solver.line(SegmentKind::Lift, q_closed, &q_grasp, &poses.lift)?;
     let q_lift = last(&lift);
-    let q_preinsert = solver.ik("preinsert", &poses.preinsert, q_closed, &q_lift, &worlds.without_part, Some(&worlds.attached))?;
-    let insert = solver.line(SegmentKind::Insert, q_closed, &q_preinsert, &poses.grasp_goal)?;
+    let (q_preinsert, insert) = insertion(solver, poses, worlds, q_closed, &q_lift)?;
     let q_insert = last(&insert);
     let retreat = solver.line(SegmentKind::Retreat, q_open, &q_insert, &poses.retreat)?;
     let q_retreat = last(&retreat);
@@ -265,6 +294,43 @@ fn solve_lines(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, q_open: &
     let retreat = solver.check(SegmentKind::Retreat, &retreat, q_open, &worlds.without_part, None)?;
     let keys = KeyConfigurations { pregrasp: q_pregrasp, grasp: q_grasp, lift: q_lift, preinsert: q_preinsert, insert: q_insert, retreat: q_retreat };
     Ok(Lines { approach, lift, insert, retreat, keys })
+}
+
+/// The pre-insert configuration and the straight insertion from it. First
+/// from the IK branch nearest the lift; when that line fails (a long
+/// insertion line can cross a wrist singularity from one branch and not from
+/// another), the line solved outward from the branch that places the part
+/// (nearest the lift at the goal), then the other pre-insert branches. The
+/// first failure is the one reported.
+fn insertion(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, q_closed: &[f64], q_lift: &[f64]) -> Outcome<(Vec<f64>, Vec<Vec<f64>>)> {
+    let (nearest, others) = solver.ik_branches("preinsert", &poses.preinsert, q_closed, q_lift, &worlds.without_part, Some(&worlds.attached))?;
+    let failure = match solver.line(SegmentKind::Insert, q_closed, &nearest, &poses.grasp_goal) {
+        Ok(line) => return Ok((nearest, line)),
+        Err(failure) => failure,
+    };
+    if let Some(found) = outward_insertion(solver, poses, worlds, q_closed, q_lift) {
+        return Ok(found);
+    }
+    for q_preinsert in others {
+        if let Ok(line) = solver.line(SegmentKind::Insert, q_closed, &q_preinsert, &poses.grasp_goal) {
+            return Ok((q_preinsert, line));
+        }
+    }
+    Err(failure)
+}
+
+/// The insertion solved from the goal out to the pre-insert pose and
+/// reversed, when its start is collision-free with the part in the hand.
+fn outward_insertion(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, q_closed: &[f64], q_lift: &[f64]) -> Option<(Vec<f64>, Vec<Vec<f64>>)> {
+    // At the goal the part touches the assembly: the robot alone is checked.
+    let q_goal = solver.ik("insert", &poses.grasp_goal, q_closed, q_lift, &worlds.without_part, None).ok()?;
+    let mut line = solver.line(SegmentKind::Insert, q_closed, &q_goal, &poses.preinsert).ok()?;
+    line.reverse();
+    let q_preinsert = line.first()?.clone();
+    let q = solver.full(q_closed, &q_preinsert);
+    let poses_now = solver.c.robot.link_poses(&Pose::identity(), &q);
+    let held = [worlds.attached.clone()];
+    solver.c.robot.collision.first_collision(&solver.c.robot.model, &poses_now, &worlds.without_part, &held).is_none().then_some((q_preinsert, line))
 }
 
 fn plan_with_tcp(c: &Context, cand: &Candidate, tcp: &Pose, hand: &Fingers) -> Outcome<(KeyConfigurations, Vec<Segment>, IkStats)> {

@@ -239,7 +239,7 @@ fn plan_order(c: &Context, order: &crate::sequence::OrderResult, fallbacks: &mut
                     return Err(StepFailure::TimeLimit { step: k, part: c.scene.parts[part].name.clone() });
                 }
                 tried += 1;
-                let candidate = Candidate { part, arm, grasp_id, direction: eval.direction, placed: &placed, waiting: &waiting, q_now: &q };
+                let candidate = Candidate { part, arm, grasp_id, direction: eval.direction, insertion_distance: eval.insertion_distance, placed: &placed, waiting: &waiting, q_now: &q };
                 match plan_step(c, &candidate) {
                     Ok(step) => {
                         planned = Some(step);

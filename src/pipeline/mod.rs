@@ -203,16 +203,27 @@ impl<'a> Run<'a> {
 
     /// Motion and simulation; when a step fails in simulation, its grasp is
     /// excluded and the motion planned again (up to SIMULATION_RETRIES times).
+    /// When no plan is left without the excluded grasps, the last attempt,
+    /// which failed verification, is the result: its plan.json says why.
     fn motion_and_simulation(&mut self, sets: &[Arc<GraspSet>], result: &SequenceResult) -> Result<Executed> {
         let mut excluded: Vec<(usize, usize)> = Vec::new();
+        let mut failed: Option<Executed> = None;
         for attempt in 0..=SIMULATION_RETRIES {
             self.check_time("motion planning")?;
             let t = Instant::now();
             // The run's deadline stops a running OMPL query and the step planner.
             let limit = self.options.time_limit;
             let steps = crate::motion::steps::StepOptions { deadline: limit.deadline(), ..self.options.steps };
-            let motion = crate::motion::steps::plan_steps_excluding(&self.scene, self.robot.clone(), sets, result, steps, &excluded)
-                .map_err(|e| if limit.check("", &[]).is_err() { limit.exceeded("motion planning", &self.completed) } else { e })?;
+            let planned = crate::motion::steps::plan_steps_excluding(&self.scene, self.robot.clone(), sets, result, steps, &excluded)
+                .map_err(|e| if limit.check("", &[]).is_err() { limit.exceeded("motion planning", &self.completed) } else { e });
+            let motion = match (planned, failed.take()) {
+                (Ok(motion), _) => motion,
+                (Err(Error::Infeasible(why)), Some(last)) => {
+                    self.say(&format!("           no plan without the excluded grasps ({}); keeping the attempt that failed verification", why.lines().next().unwrap_or_default()));
+                    return Ok(last);
+                }
+                (Err(e), _) => return Err(e),
+            };
             self.elapsed.motion += t.elapsed().as_secs_f64() * 1e3;
             let (trajectory, spans) = crate::motion::timing::build_trajectory(&self.robot, &motion);
             let duration = trajectory.times.last().copied().unwrap_or(0.0);
@@ -230,6 +241,7 @@ impl<'a> Run<'a> {
                     let step = &motion.steps[k];
                     self.say(&format!("           step {k} ({}) failed in simulation: excluding grasp {} and planning again", self.scene.parts[step.part].name, step.grasp_id));
                     excluded.push((step.part, step.grasp_id));
+                    failed = Some(Executed { motion, trajectory, spans, simulation });
                 }
                 _ => return Ok(Executed { motion, trajectory, spans, simulation }),
             }

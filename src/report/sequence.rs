@@ -67,6 +67,8 @@ pub struct OrderReport {
     /// Per step: contact normals dropped as near-contacts (the free exact sweep moves into them).
     pub near_contacts: Vec<usize>,
     pub directions: Vec<[f64; 3]>,
+    /// Per step: where the insertion starts, m from the goal along n_o.
+    pub insertion_distances: Vec<f64>,
     pub accessible_grasps: Vec<Vec<usize>>,
     pub failed_step: Option<usize>,
     pub failure: Option<String>,
@@ -84,6 +86,7 @@ fn order_report(scene: &Scene, o: &OrderResult) -> OrderReport {
         assemblability_case: o.steps.iter().map(|s| s.case.map(|c| c.letter())).collect(),
         near_contacts: o.steps.iter().map(|s| s.near_contacts).collect(),
         directions: o.steps.iter().map(|s| rounded(&s.direction)).collect(),
+        insertion_distances: o.steps.iter().map(|s| round9(s.insertion_distance)).collect(),
         accessible_grasps: o.steps.iter().map(|s| s.accessible.clone()).collect(),
         failed_step,
         failure: failed_step.and_then(|k| {

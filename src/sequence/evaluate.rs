@@ -4,6 +4,7 @@
 
 use super::assemblability::{classify, cylinder_axis, distinct_normals, Case};
 use super::stability::stability;
+use crate::geometry::clearing::clearing_distance;
 use crate::geometry::sweep::{deepest, sweep_pair, sweep_table, Obstacle, SweepHit};
 use crate::geometry::Solid;
 use crate::grasp::{grasp_collision, GraspSet, HandHit, Obstacles};
@@ -16,7 +17,17 @@ use std::sync::{Arc, Mutex};
 /// a direction against part i depends on nothing else, and on real meshes it
 /// is the costliest query of the search. Keyed by (j, i, direction bits).
 #[derive(Default)]
-pub struct SweepCache(Mutex<HashMap<(usize, usize, [u64; 3]), Option<(f64, f64)>>>);
+pub struct SweepCache(Mutex<HashMap<(usize, usize, [u64; 3]), PairSweep>>);
+
+/// Part j swept along a direction against part i (both at their goals).
+#[derive(Debug, Clone, Copy)]
+struct PairSweep {
+    /// Where j stops touching i ([`clearing_distance`]), m from the goal.
+    clearing: f64,
+    /// The deepest penetration (depth, where) from the goal to `clearing`
+    /// plus the starting offset.
+    hit: Option<(f64, f64)>,
+}
 
 /// How assemblability is valued.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -77,6 +88,10 @@ pub struct StepEval {
     /// Contact normals that `direction` moves into although its exact sweep is
     /// free: near-contacts, left out of `case` (0 in the paper's situation).
     pub near_contacts: usize,
+    /// Where the insertion starts, m from the goal along `direction`: the
+    /// part has cleared every placed part there, by the starting offset
+    /// (0 when there is no direction).
+    pub insertion_distance: f64,
 }
 
 impl StepEval {
@@ -133,6 +148,7 @@ impl Evaluator<'_> {
             failure: None,
             failed_quality: None,
             near_contacts: 0,
+            insertion_distance: 0.0,
         };
         if let Err(reason) = self.evaluate_stability(&base, j, &mut eval) {
             return eval.failed("stability", reason);
@@ -237,6 +253,7 @@ impl Evaluator<'_> {
             eval.near_contacts = normals.len() - kept.len();
             eval.case = Some(case);
             eval.direction = d;
+            eval.insertion_distance = self.insertion_distance(j, base, &d);
             eval.assemblability = match self.options.assemblability {
                 AssemblabilityMode::Paper => case.value(),
                 AssemblabilityMode::Clearance => 1.0 + clearance_angle(&d, &kept).to_degrees(),
@@ -253,33 +270,50 @@ impl Evaluator<'_> {
             Obstacle::Solid(k) => format!("\"{}\"", self.name(base[k])),
         };
         let tried = if class.candidates.len() > 1 { format!(" (and {} other candidate directions)", class.candidates.len() - 1) } else { String::new() };
-        let offset = self.scene.planner.starting_offset;
+        let offset = self.insertion_distance(j, base, &d);
         Err(format!(
             "the insertion along n_o = ({:.2}, {:.2}, {:.2}) from {:.0} mm hits {what}, {:.1} mm deep at {:.1} mm from the goal{tried} (case {})",
             d.x, d.y, d.z, offset * 1e3, hit.depth * 1e3, hit.at * 1e3, class.case.letter()
         ))
     }
 
-    /// The deepest collision of part `j` swept from its goal along `d` for the
-    /// starting offset, against the table and the parts `base` at their goals.
+    /// The deepest collision of part `j` swept from its goal along `d` over
+    /// the whole insertion line ([`Evaluator::insertion_distance`]), against
+    /// the table and the parts `base` at their goals.
     fn sweep(&self, j: usize, base: &[usize], d: &Vec3) -> Option<SweepHit> {
         let scene = self.scene;
-        let (part, offset, tolerance) = (&scene.parts[j], scene.planner.starting_offset, scene.planner.contact_tolerance);
-        let table = sweep_table(&part.solid, &part.goal, d, offset, scene.table.height, tolerance);
-        let key = |i: usize| (j, i, [d.x.to_bits(), d.y.to_bits(), d.z.to_bits()]);
-        let solids = base.iter().enumerate().filter_map(|(k, &i)| {
-            let cached = self.sweeps.0.lock().ok().and_then(|m| m.get(&key(i)).copied());
-            let hit = cached.unwrap_or_else(|| {
-                let other = &scene.parts[i];
-                let hit = sweep_pair(&part.solid, &part.goal, d, offset, &other.solid, &other.goal, tolerance);
-                if let Ok(mut m) = self.sweeps.0.lock() {
-                    m.insert(key(i), hit);
-                }
-                hit
-            });
-            hit.map(|(depth, at)| SweepHit { obstacle: Obstacle::Solid(k), depth, at })
-        });
+        let part = &scene.parts[j];
+        let length = self.insertion_distance(j, base, d);
+        let table = sweep_table(&part.solid, &part.goal, d, length, scene.table.height, scene.planner.contact_tolerance);
+        let solids = base.iter().enumerate().filter_map(|(k, &i)| self.pair_sweep(j, i, d).hit.map(|(depth, at)| SweepHit { obstacle: Obstacle::Solid(k), depth, at }));
         deepest(table.into_iter().chain(solids))
+    }
+
+    /// How far from its goal along `d` the insertion of `j` onto `base`
+    /// starts: where it has cleared every part of `base` (it may still touch
+    /// the table it slides on), plus the scene's starting offset as a margin.
+    pub fn insertion_distance(&self, j: usize, base: &[usize], d: &Vec3) -> f64 {
+        let clearing = base.iter().map(|&i| self.pair_sweep(j, i, d).clearing).fold(0.0, f64::max);
+        clearing + self.scene.planner.starting_offset
+    }
+
+    /// Part `j` swept along `d` against part `i` (cached): beyond its
+    /// clearing distance it cannot touch `i`, so the sweep stops a starting
+    /// offset after it.
+    fn pair_sweep(&self, j: usize, i: usize, d: &Vec3) -> PairSweep {
+        let key = (j, i, [d.x.to_bits(), d.y.to_bits(), d.z.to_bits()]);
+        if let Some(cached) = self.sweeps.0.lock().ok().and_then(|m| m.get(&key).copied()) {
+            return cached;
+        }
+        let scene = self.scene;
+        let (part, other, tolerance) = (&scene.parts[j], &scene.parts[i], scene.planner.contact_tolerance);
+        let clearing = clearing_distance(&part.solid, &part.goal, d, &other.solid, &other.goal, tolerance);
+        let length = clearing + scene.planner.starting_offset;
+        let result = PairSweep { clearing, hit: sweep_pair(&part.solid, &part.goal, d, length, &other.solid, &other.goal, tolerance) };
+        if let Ok(mut m) = self.sweeps.0.lock() {
+            m.insert(key, result);
+        }
+        result
     }
 
     /// Near-contacts: surfaces within the contact tolerance are not always

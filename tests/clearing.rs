@@ -1,0 +1,104 @@
+//! Where insertions start: the distance along n_o at which a part stops
+//! touching the assembly (geometry::clearing), the sequence planner's
+//! insertion distances, and a slider pushed under a long roof that plans and
+//! verifies in MuJoCo because its insertion starts where it has cleared the
+//! roof (a fixed 50 mm starting offset left it touching the roof).
+
+use crate::common::*;
+use kumitate::geometry::clearing::clearing_distance;
+use kumitate::geometry::Solid;
+use kumitate::math::{Pose, Vec3};
+use serde_json::Value;
+use std::process::Command;
+
+const TOLERANCE: f64 = 0.0005;
+
+fn solid(mesh: kumitate::geometry::TriangleMesh) -> Solid {
+    Solid::from_mesh(mesh).expect("solid")
+}
+
+#[test]
+fn a_peg_clears_its_hole_where_its_end_leaves_the_rim() {
+    // A 30 mm deep blind hole (10 mm radius, floor at 5 mm, rim at 35 mm) and a
+    // peg of radius 9.8 mm, 60 mm long, standing on the floor.
+    let cup = solid(cup(0.010, 0.020, 0.005, 0.035, 48));
+    let peg = solid(cylinder(0.0098, 0.0, 0.060, 48));
+    let goal = Pose::translation(0.0, 0.0, 0.005);
+    let s = clearing_distance(&peg, &goal, &Vec3::z(), &cup, &Pose::identity(), TOLERANCE);
+    // The peg's bottom passes the rim after 30 mm; the tolerance is the precision.
+    assert_abs(s, 0.030, TOLERANCE + 1e-4, "clearing of a peg in a 30 mm deep hole");
+}
+
+#[test]
+fn a_part_lifted_off_a_face_clears_it_at_once_and_a_part_beside_a_wall_never_touches() {
+    let base = solid(cuboid([0.0, 0.0, 0.0], [0.1, 0.1, 0.05]));
+    let part = solid(cuboid([-0.025, -0.025, -0.025], [0.025, 0.025, 0.025]));
+    let resting = Pose::translation(0.05, 0.05, 0.075);
+    let up = clearing_distance(&part, &resting, &Vec3::z(), &base, &Pose::identity(), TOLERANCE);
+    assert!(up <= TOLERANCE + 1e-9, "lifting a resting part clears within the tolerance: {up}");
+    // Beside the base with a 2 mm gap, moving up along its side: it never touches.
+    let beside = Pose::translation(0.127, 0.05, 0.025);
+    let s = clearing_distance(&part, &beside, &Vec3::z(), &base, &Pose::identity(), TOLERANCE);
+    assert_eq!(s, 0.0, "a part 2 mm from a wall does not touch it");
+    // Sliding along the base's top face away from it: it touches until it is off.
+    let slide = clearing_distance(&part, &resting, &Vec3::x(), &base, &Pose::identity(), TOLERANCE);
+    assert_abs(slide, 0.075, TOLERANCE + 1e-4, "a part slid along a face clears it at its edge");
+}
+
+/// The slider scene (mm, polycubes of 10 mm): a base of a slab on the table,
+/// a block at its far end and a roof (a 20 mm wide strip) reaching 80 mm out
+/// from the block's face, and a 60 x 40 x 40 mm slider pushed along +x onto
+/// the slab, under the roof, against the block: 50 mm out, it still touches
+/// the slab and the roof.
+fn slider_scene_text() -> String {
+    let cells = |i: std::ops::Range<i32>, j: std::ops::Range<i32>, k: std::ops::Range<i32>| {
+        let mut out = Vec::new();
+        for a in i {
+            for b in j.clone() {
+                for c in k.clone() {
+                    out.push(format!("[{a},{b},{c}]"));
+                }
+            }
+        }
+        out
+    };
+    let mut base = cells(6..17, 0..4, 0..1);
+    base.extend(cells(14..17, 0..4, 1..5));
+    base.extend(cells(6..17, 1..3, 5..6));
+    let slider = cells(8..14, 0..4, 1..5);
+    format!(
+        "schema = \"kumitate.scene/1\"\nname = \"slider\"\nunits = \"mm\"\n\
+         description = \"a slider pushed along +x under a roof reaching 80 mm out\"\n\
+         [[part]]\nname = \"base\"\npolycube = {{ cube = 10.0, cells = [{}] }}\npose = {{ xyz = [-115.0, -20.0, 0.0] }}\ndensity = 700.0\n\
+         [[part]]\nname = \"slider\"\npolycube = {{ cube = 10.0, cells = [{}] }}\npose = {{ xyz = [-115.0, -20.0, 0.0] }}\ndensity = 700.0\n",
+        base.join(", "),
+        slider.join(", ")
+    )
+}
+
+#[test]
+fn a_slider_under_a_roof_starts_its_insertion_where_it_has_cleared_the_roof_and_verifies() {
+    let dir = scratch("slider_under_roof");
+    let scene = dir.join("slider.toml");
+    std::fs::write(&scene, slider_scene_text()).unwrap();
+    let out_dir = scratch_path("slider_under_roof_out");
+    let out = Command::new(env!("CARGO_BIN_EXE_kumitate")).args(["plan", scene.to_str().unwrap(), "-o", out_dir.to_str().unwrap(), "--quiet"]).output().expect("run kumitate");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("no order could be executed"), "the motion planner gave up: {stderr}");
+    let plan: Value = serde_json::from_str(&std::fs::read_to_string(out_dir.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(plan["order"], serde_json::json!(["base", "slider"]));
+    let best = &plan["sequence"]["orders"][0];
+    let direction = &best["directions"][1];
+    assert_abs(direction[0].as_f64().unwrap(), -1.0, 1e-9, "the slider comes out along -x");
+    // The roof reaches 80 mm past the slider's front (x 60 to 140 over a slider
+    // from 80 to 140): it has cleared the roof after 80 mm; 50 mm of margin.
+    let distance = best["insertion_distances"][1].as_f64().unwrap();
+    assert_abs(distance, 0.080 + 0.050, TOLERANCE + 1e-4, "insertion distance of the slider");
+    // The transfer ends at the insertion's start: the slider's pose there is
+    // the goal moved 130 mm along n_o (the TCP moves with it).
+    let step = &plan["steps"][1];
+    assert_eq!(step["part"], "slider");
+    let insert = step["segments"].as_array().unwrap().iter().find(|s| s["kind"] == "insert").expect("an insert segment");
+    let waypoints = insert["waypoints"].as_u64().unwrap();
+    assert!(waypoints > 70, "a 130 mm line at 1.8 mm steps has over 70 waypoints: {waypoints}");
+}
