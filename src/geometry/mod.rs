@@ -5,7 +5,6 @@
 pub mod broad_phase;
 pub mod clearing;
 pub mod contacts;
-pub mod convex_cells;
 pub(crate) mod inner_boxes;
 pub mod interference;
 pub mod io;

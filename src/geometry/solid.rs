@@ -23,12 +23,6 @@ pub enum Decomposition {
     /// aligned with the part's axes, within one grid cell of curved and slanted
     /// faces, never outside the surface ([`super::inner_boxes`]).
     InnerBoxes,
-    /// Convex hulls of the solid inside the cells of a k-d tree, refined
-    /// until each reaches at most `convex_cells::PHYSICS_TOLERANCE` outside
-    /// the surface ([`super::convex_cells`]): exact on convex regions (a peg,
-    /// a post, the outside of a round part), chords within the tolerance
-    /// across concave ones (the inside of a hole).
-    ConvexCells,
 }
 
 /// One convex piece of a solid.
@@ -104,10 +98,7 @@ impl Solid {
             .filter(|o| (o.volume() - unit_mass.volume).abs() <= 1e-6 * unit_mass.volume);
         let (pieces, decomposition) = match orthogonal {
             Some(o) => (box_pieces(&o), Decomposition::ExactBoxes),
-            None => match super::convex_cells::convex_cells(&surface, &query_mesh) {
-                Some(cells) if !cells.is_empty() => (cells, Decomposition::ConvexCells),
-                _ => (inner_pieces(&surface, &query_mesh, cell)?, Decomposition::InnerBoxes),
-            },
+            None => (inner_pieces(&surface, &query_mesh, cell)?, Decomposition::InnerBoxes),
         };
         Ok(Solid { aabb: surface.aabb(), surface, query_mesh, pieces, decomposition, unit_mass })
     }
