@@ -3,6 +3,7 @@
 //! and swept-volume checks. Everything here is in metres.
 
 pub mod broad_phase;
+pub mod clearing;
 pub mod contacts;
 pub(crate) mod inner_boxes;
 pub mod interference;

@@ -549,7 +549,12 @@ impl<'a> Execution<'a> {
             }
         }
         let held = self.slips[s] < 0.005;
-        let stable = moved.0 < 0.0005 && moved.1 < 0.5f64.to_radians();
+        // Staying put, or settling into the seat (a part released a hair
+        // short drops onto its floor): nearer the goal at the end than at the
+        // release. A part that tips or slides away does neither.
+        let at_release_error = self.at_release[s].map(|r| pose_error(&r, &part.goal)).unwrap_or((f64::INFINITY, f64::INFINITY));
+        let settled_in = dp < at_release_error.0 && dr <= at_release_error.1 + 0.1f64.to_radians();
+        let stable = (moved.0 < 0.0005 && moved.1 < 0.5f64.to_radians()) || settled_in;
         let poses = self.scene.parts.iter().map(|p| self.sim.body_pose(&part_body(&p.name))).collect::<Result<Vec<Pose>>>()?;
         let placed: Vec<usize> = self.timings[..s].iter().map(|t| t.part).collect();
         let contacts = contact_state(self.scene, &self.graph, self.timings[s].part, &placed, &poses, seat_tolerance(self.scene));
