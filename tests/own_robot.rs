@@ -92,7 +92,7 @@ fn the_bundled_ur5e_cell_reads_its_srdf() {
 }
 
 /// One plan per seed scene on the UR5e cell, each verified in MuJoCo: soma4,
-/// soma5 and switch with `--robot ur5e_cell`; soma3 through a user folder
+/// soma5, switch and fixture with `--robot ur5e_cell`; soma3 through a user folder
 /// holding the same URDF + SRDF pair (made for MoveIt) and a one-line
 /// robot.toml. The soma4 plan then replays (`kumitate simulate`).
 #[test]
@@ -103,7 +103,7 @@ fn every_seed_scene_plans_and_verifies_on_the_ur5e_cell() {
     let bundled = Robot::load(&kumitate::robot::bundled::bundled_robot_named("ur5e_cell").expect("bundled")).expect("bundled cell");
     let own = Robot::load(&user_toml).expect("user cell");
     assert_eq!((own.model.dof(), own.home.clone(), own.arms.len()), (bundled.model.dof(), bundled.home.clone(), 2));
-    for (name, robot) in [("soma3", user_toml.to_str().expect("utf-8")), ("soma4", "ur5e_cell"), ("soma5", "ur5e_cell"), ("switch", "ur5e_cell")] {
+    for (name, robot) in [("soma3", user_toml.to_str().expect("utf-8")), ("soma4", "ur5e_cell"), ("soma5", "ur5e_cell"), ("switch", "ur5e_cell"), ("fixture", "ur5e_cell")] {
         let dir = scratch_path(&format!("own_robot_{name}"));
         let started = std::time::Instant::now();
         let out = kumitate(&["plan", &format!("scenes/{name}.toml"), "--robot", robot, "-o", dir.to_str().expect("utf-8"), "--quiet", "--no-cache"]);
