@@ -55,6 +55,29 @@ pub(super) fn simulation_line(elapsed_ms: f64, simulation: &SimulationReport) ->
     )
 }
 
+/// The contacts a part does not rest on, per thing it should touch: "0.52 mm
+/// off its contact with base" for one, "off 48 of its contacts with base (by
+/// 935.16 to 953.64 mm)" for many (a part that fell away misses them all).
+fn missing_contacts_sentence(missing: &[crate::sim::seated::MissingContact]) -> Vec<String> {
+    let mut by_other: Vec<(&str, Vec<f64>)> = Vec::new();
+    for m in missing {
+        match by_other.iter_mut().find(|(with, _)| *with == m.with) {
+            Some((_, gaps)) => gaps.push(m.gap_mm),
+            None => by_other.push((m.with.as_str(), vec![m.gap_mm])),
+        }
+    }
+    by_other
+        .into_iter()
+        .map(|(with, gaps)| match gaps.as_slice() {
+            [gap] => format!("{gap:.2} mm off its contact with {with}"),
+            _ => {
+                let (lo, hi) = gaps.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &g| (lo.min(g), hi.max(g)));
+                format!("off {} of its contacts with {with} (by {lo:.2} to {hi:.2} mm)", gaps.len())
+            }
+        })
+        .collect()
+}
+
 /// What failed verification, one entry per failed step (empty when verified).
 pub(super) fn verification_failures(simulation: &SimulationReport) -> Vec<String> {
     let mut out: Vec<String> = simulation.unstable_at_s.iter().map(|t| format!("the simulation became unstable at {t:.2} s")).collect();
@@ -69,9 +92,7 @@ pub(super) fn verification_failures(simulation: &SimulationReport) -> Vec<String
         if !v.disturbed.is_empty() {
             why.push(format!("disturbed {}", v.disturbed.join(", ")));
         }
-        for m in &v.missing_contacts {
-            why.push(format!("{:.2} mm off its contact with {}", m.gap_mm, m.with));
-        }
+        why.extend(missing_contacts_sentence(&v.missing_contacts));
         why.extend(v.correction_failures.iter().cloned());
         out.push(format!("{}: {}", v.part, why.join(", ")));
     }
@@ -96,5 +117,15 @@ mod tests {
         assert_eq!(verification_failures(&report), ["peg: 3.95 mm and 0.50 deg from its goal, moved after release, disturbed base"]);
         let unstable = SimulationReport { unstable_at_s: Some(2.5), steps: vec![], ..report };
         assert_eq!(verification_failures(&unstable), ["the simulation became unstable at 2.50 s"]);
+    }
+
+    #[test]
+    fn missing_contacts_are_summed_up_per_part_they_should_touch() {
+        let missing = |with: &str, gap_mm: f64| crate::sim::seated::MissingContact { with: with.into(), normal: [0.0, 0.0, 1.0], gap_mm };
+        let mut peg = verdict("peg", false);
+        peg.missing_contacts = vec![missing("base", 943.5), missing("table", 1.52), missing("base", 935.16), missing("base", 953.64)];
+        let report = SimulationReport { engine: "mujoco".into(), grasp_model: "friction", steps: vec![peg], success: false, simulated_s: 1.0, wall_ms: 1.0, unstable_at_s: None, real_time_factor: 1.0 };
+        let why = &verification_failures(&report)[0];
+        assert!(why.ends_with("off 3 of its contacts with base (by 935.16 to 953.64 mm), 1.52 mm off its contact with table"), "{why}");
     }
 }
