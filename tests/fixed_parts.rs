@@ -63,6 +63,12 @@ fn the_fixture_scene_plans_and_verifies_with_the_base_undisturbed() {
         assert!(v["orientation_error_deg"].as_f64().unwrap() <= 2.0, "{v}");
         assert!(array(v, "disturbed").is_empty(), "the base (and earlier parts) stay put: {v}");
         assert!(array(v, "transfer_contacts").is_empty(), "nothing touched in the air: {v}");
+        // The posts rest on the fixed base alone: their seats on it were
+        // measured (a gap of soft contacts, not the 0 of no contact checked).
+        if v["part"] != "bar" {
+            assert_eq!(v["contacts_ok"], true, "{v}");
+            assert!(v["largest_contact_gap_mm"].as_f64().unwrap() > 0.0, "the contacts with the fixed base are checked: {v}");
+        }
     }
     // MuJoCo holds the base as a static body at its goal: no joint.
     let xml = std::fs::read_to_string(dir.join("scene.xml")).unwrap();

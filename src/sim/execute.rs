@@ -556,7 +556,9 @@ impl<'a> Execution<'a> {
         let settled_in = dp < at_release_error.0 && dr <= at_release_error.1 + 0.1f64.to_radians();
         let stable = (moved.0 < 0.0005 && moved.1 < 0.5f64.to_radians()) || settled_in;
         let poses = self.scene.parts.iter().map(|p| self.sim.body_pose(&part_body(&p.name))).collect::<Result<Vec<Pose>>>()?;
-        let placed: Vec<usize> = self.timings[..s].iter().map(|t| t.part).collect();
+        // What the part should rest on: the fixed parts and those placed before it.
+        let fixed = (0..self.scene.parts.len()).filter(|&i| self.scene.parts[i].fixed);
+        let placed: Vec<usize> = fixed.chain(self.timings[..s].iter().map(|t| t.part)).collect();
         let contacts = contact_state(self.scene, &self.graph, self.timings[s].part, &placed, &poses, seat_tolerance(self.scene));
         let contacts_ok = contacts.missing.is_empty();
         let insertion = self.insertions[s].clone().or_else(|| self.insertion.as_ref().filter(|x| x.step == s).map(|x| x.report.clone()));
