@@ -282,3 +282,23 @@ pub fn round_peg_scene(dir: &Path, segments: [usize; 2], peg_radius: f64, length
     std::fs::write(&path, text).unwrap();
     kumitate::scene::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
+
+/// The default pipeline's motion for `scene` on the bundled robot (grasps,
+/// the subset search, the step planner, the sampled trajectory), seed 0.
+pub struct PlannedMotion {
+    pub robot: std::sync::Arc<kumitate::robot::Robot>,
+    pub motion: kumitate::motion::steps::MotionPlan,
+    pub trajectory: kumitate::motion::trajectory::Trajectory,
+    pub spans: Vec<Vec<(f64, f64)>>,
+}
+
+pub fn planned_motion(scene: &kumitate::scene::Scene) -> PlannedMotion {
+    use kumitate::sequence::{self, Search, SequenceOptions};
+    let robot = std::sync::Arc::new(kumitate::robot::Robot::load(&kumitate::robot::Robot::bundled_path()).expect("robot"));
+    let sets = kumitate::grasp::plan_scene(scene, &kumitate::grasp::Gripper::bundled(), 0, false);
+    let contacts = kumitate::scene::ContactGraph::build(scene);
+    let seq = sequence::plan(scene, &contacts, &sets, SequenceOptions::default(), Search::Subsets, None).expect("sequence");
+    let motion = kumitate::motion::steps::plan_steps(scene, robot.clone(), &sets, &seq, kumitate::motion::steps::StepOptions::default()).expect("motion");
+    let (trajectory, spans) = kumitate::motion::timing::build_trajectory(&robot, &motion);
+    PlannedMotion { robot, motion, trajectory, spans }
+}

@@ -3,14 +3,11 @@
 //! simulation"). Fixed seeds; the expensive plans are shared with OnceLock.
 
 use crate::common::{round_peg_scene, scratch};
-use kumitate::grasp::{plan_scene, Gripper};
 use kumitate::math::{Pose, Vec3};
-use kumitate::motion::steps::{plan_steps, MotionPlan, StepOptions};
-use kumitate::motion::timing::build_trajectory;
+use kumitate::motion::steps::MotionPlan;
 use kumitate::motion::trajectory::Trajectory;
 use kumitate::robot::Robot;
 use kumitate::scene::{self, ContactGraph, Scene};
-use kumitate::sequence::{self, Search, SequenceOptions};
 use kumitate::sim::execute::{execute, SimulationReport, StepVerdict};
 use kumitate::sim::insertion::Reference;
 use kumitate::sim::seated::{contact_state, seat_tolerance};
@@ -27,12 +24,7 @@ struct Planned {
 }
 
 fn plan_and_simulate(scene: Scene) -> Planned {
-    let robot = Arc::new(Robot::load(&Robot::bundled_path()).expect("robot"));
-    let sets = plan_scene(&scene, &Gripper::bundled(), 0, false);
-    let contacts = ContactGraph::build(&scene);
-    let seq = sequence::plan(&scene, &contacts, &sets, SequenceOptions::default(), Search::Subsets, None).expect("sequence");
-    let motion = plan_steps(&scene, robot.clone(), &sets, &seq, StepOptions::default()).expect("motion");
-    let (trajectory, spans) = build_trajectory(&robot, &motion);
+    let crate::common::PlannedMotion { robot, motion, trajectory, spans } = crate::common::planned_motion(&scene);
     let report = execute(&scene, &robot, &motion, &trajectory, &spans).expect("simulation");
     Planned { scene, robot, motion, trajectory, spans, report }
 }

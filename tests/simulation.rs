@@ -119,12 +119,7 @@ fn a_plan_whose_grasp_misses_the_part_fails_verification() {
     // Plan for soma3, then execute it in a world where T waits 8 cm further
     // along y than planned: the hand closes on air where T should have been.
     let scene = soma3();
-    let robot = Arc::new(Robot::load(&Robot::bundled_path()).expect("robot"));
-    let sets = plan_scene(&scene, &Gripper::bundled(), 0, false);
-    let contacts = ContactGraph::build(&scene);
-    let seq = sequence::plan(&scene, &contacts, &sets, SequenceOptions::default(), Search::Subsets, None).expect("sequence");
-    let motion = plan_steps(&scene, robot.clone(), &sets, &seq, StepOptions::default()).expect("motion");
-    let (trajectory, spans) = build_trajectory(&robot, &motion);
+    let crate::common::PlannedMotion { robot, motion, trajectory, spans } = crate::common::planned_motion(&scene);
     let mut moved = scene.clone();
     let t = moved.part_index("T").expect("T");
     let p = moved.parts[t].start;
