@@ -25,7 +25,7 @@ fn plan_on_soma3_writes_a_verified_plan_that_replays() {
     let dir = out_dir("soma3");
     let out = kumitate(&["plan", "scenes/soma3.toml", "-o", dir.to_str().unwrap(), "--quiet"]);
     assert!(out.status.success(), "plan failed: {}", String::from_utf8_lossy(&out.stderr));
-    for f in ["plan.json", "trajectory.csv", "joint_trajectory.yaml", "scene.xml", "sequence.svg", "grasps_T.svg"] {
+    for f in ["plan.json", "trajectory.csv", "joint_trajectory.yaml", "scene.xml", "sequence.svg", "schedule.svg", "grasps_T.svg"] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
     ros_export_matches_the_csv(&dir);
@@ -49,6 +49,7 @@ fn plan_on_soma3_writes_a_verified_plan_that_replays() {
     }
     assert_eq!(plan["simulation"]["success"], true, "{}", plan["simulation"]);
     assert_eq!(plan["simulation"]["grasp_model"], "friction");
+    schedule_matches_the_steps(&plan, &std::fs::read_to_string(dir.join("schedule.svg")).unwrap());
     // The rest of the document (docs/outputs.md).
     assert_eq!(plan["order"], serde_json::json!(["T", "Tri", "Z"]), "the unique optimum is what the robot executes");
     assert_eq!((plan["seed"].as_u64(), plan["graspability"].as_str()), (Some(0), Some("geometric")));
@@ -304,6 +305,26 @@ fn a_robot_turned_around_plans_the_turned_assembly_and_verifies() {
     assert_eq!(plan["simulation"]["success"], Value::Bool(true));
 }
 
+/// plan.json's `schedule`: every segment of every step on its arm's
+/// timeline once, in time order, never two at once on one arm, within the
+/// trajectory; schedule.svg draws one bar per segment.
+fn schedule_matches_the_steps(plan: &Value, svg: &str) {
+    let schedule = &plan["schedule"];
+    assert_eq!(schedule["duration_s"], plan["trajectory"]["duration_s"]);
+    let mut bars = 0;
+    for timeline in array(schedule, "arms") {
+        let arm = timeline["arm"].as_str().unwrap();
+        let segments = array(timeline, "segments");
+        let expected: usize = array(plan, "steps").iter().filter(|s| s["arm"] == arm).map(|s| array(s, "segments").len()).sum();
+        assert_eq!(segments.len(), expected, "{arm}: every segment of its steps");
+        let times: Vec<(f64, f64)> = segments.iter().map(|g| (g["start_s"].as_f64().unwrap(), g["end_s"].as_f64().unwrap())).collect();
+        assert!(times.windows(2).all(|w| w[0].1 <= w[1].0 + 1e-9), "{arm}: one segment at a time, in order: {times:?}");
+        assert!(times.iter().all(|&(a, b)| a <= b && b <= schedule["duration_s"].as_f64().unwrap() + 1e-9));
+        bars += segments.len();
+    }
+    assert_eq!(svg.matches("<title>step ").count(), bars, "one bar per segment");
+}
+
 fn array_f64(v: &Value) -> Vec<f64> {
     v.as_array().map(|a| a.iter().filter_map(Value::as_f64).collect()).unwrap_or_default()
 }
@@ -419,7 +440,7 @@ fn the_output_folder_holds_exactly_this_runs_outputs_whatever_was_there() {
     left.sort();
     let long_svg = left.iter().find(|n| n.starts_with("grasps_TTTT")).cloned().expect("the long-named part's picture");
     assert!(long_svg.len() <= 200 && long_svg.ends_with(".svg"), "{long_svg}");
-    let expected: Vec<String> = [format!(".kumitate-{live}-3.tmp"), "frames".into(), long_svg.clone(), "grasps_Tri.svg".into(), "grasps_Z.svg".into(), "long_names.toml".into(), "notes.txt".into(), "joint_trajectory.yaml".into(), "plan.json".into(), "scene.xml".into(), "sequence.svg".into(), "trajectory.csv".into()].into_iter().collect();
+    let expected: Vec<String> = [format!(".kumitate-{live}-3.tmp"), "frames".into(), long_svg.clone(), "grasps_Tri.svg".into(), "grasps_Z.svg".into(), "long_names.toml".into(), "notes.txt".into(), "joint_trajectory.yaml".into(), "plan.json".into(), "scene.xml".into(), "schedule.svg".into(), "sequence.svg".into(), "trajectory.csv".into()].into_iter().collect();
     let mut expected = expected;
     expected.sort();
     assert_eq!(left, expected, "exactly this run's outputs, the user's files and a live process's temporary file");

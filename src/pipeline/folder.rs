@@ -12,7 +12,7 @@ pub const LOCK_FILE: &str = ".kumitate.lock";
 
 /// What a run writes into its folder: these names, `grasps_*.svg`, and
 /// `frames/step*.png`.
-const OUTPUTS: [&str; 6] = ["plan.json", "trajectory.csv", "joint_trajectory.yaml", "scene.xml", "sequence.svg", "execution.gif"];
+const OUTPUTS: [&str; 7] = ["plan.json", "trajectory.csv", "joint_trajectory.yaml", "scene.xml", "sequence.svg", "schedule.svg", "execution.gif"];
 
 /// An output folder held by this process; the lock goes when it is dropped.
 pub struct OutputFolder {

@@ -270,6 +270,8 @@ impl<'a> Run<'a> {
         plan_doc.simulation = Some(serde_json::to_value(simulation).map_err(|e| Error::Internal(format!("the simulation section: {e}")))?);
         plan_doc.scene_file = std::fs::canonicalize(scene_path).unwrap_or_else(|_| scene_path.to_path_buf()).display().to_string();
         plan_doc.robot_file = std::fs::canonicalize(&self.robot_path).unwrap_or_else(|_| self.robot_path.clone()).display().to_string();
+        let title = format!("{}: the arms' schedule ({:.1} s of motion)", self.scene.name, plan_doc.schedule.duration_s);
+        write(dir, "schedule.svg", report::schedule::schedule_svg(&plan_doc.schedule, &title).as_bytes())?;
         let json = serde_json::to_string_pretty(&plan_doc).map_err(|e| Error::Internal(format!("plan.json: {e}")))?;
         write(dir, "plan.json", json.as_bytes())?;
         let mut text = summary::plan_summary(&plan_doc, dir);

@@ -17,7 +17,7 @@ pub(super) fn plan_summary(p: &PlanReport, dir: &Path) -> String {
         let _ = writeln!(s, "{:<12} {:<6} {:>6} {:>22} {:>8} {:>10.4}", st.part, st.arm, st.grasp_id, direction, st.ik.waypoints_checked, st.ik.max_position_error_mm);
     }
     let _ = writeln!(s, "trajectory {:.1} s; {} fallbacks recorded", p.trajectory.duration_s, p.fallbacks.len());
-    let _ = writeln!(s, "outputs in {}: plan.json, trajectory.csv, joint_trajectory.yaml (ROS 2), scene.xml (mujoco-simulate opens it), sequence.svg, grasps_*.svg", dir.display());
+    let _ = writeln!(s, "outputs in {}: plan.json, trajectory.csv, joint_trajectory.yaml (ROS 2), scene.xml (mujoco-simulate opens it), sequence.svg, schedule.svg, grasps_*.svg", dir.display());
     s
 }
 

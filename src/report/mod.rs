@@ -8,6 +8,7 @@ pub mod replay;
 pub mod robot;
 pub mod robot_check;
 pub mod ros;
+pub mod schedule;
 pub mod sequence;
 pub mod svg;
 

@@ -48,6 +48,8 @@ pub struct PlanReport {
     /// trajectory.csv that has changed since.
     pub trajectory_sha256: String,
     pub trajectory: TrajectoryReport,
+    /// Per arm, its segments on the trajectory's clock (schedule.svg draws it).
+    pub schedule: super::schedule::Schedule,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub simulation: Option<serde_json::Value>,
     pub elapsed_ms: ElapsedReport,
@@ -178,7 +180,10 @@ pub fn plan_report(scene: &Scene, robot: &Robot, sequence: super::sequence::Sequ
                 },
             }
         })
-        .collect();
+        .collect::<Vec<StepReport>>();
+    let duration_s = round9(trajectory.times.last().copied().unwrap_or(0.0));
+    let arms: Vec<String> = robot.arms.iter().map(|a| a.name.clone()).collect();
+    let schedule = super::schedule::schedule(&steps, &arms, duration_s);
     PlanReport {
         schema: "kumitate.plan/1",
         scene: scene.name.clone(),
@@ -194,10 +199,11 @@ pub fn plan_report(scene: &Scene, robot: &Robot, sequence: super::sequence::Sequ
         steps,
         fallbacks: plan.fallbacks.clone(),
         trajectory_sha256: digests.trajectory_sha256,
+        schedule,
         trajectory: TrajectoryReport {
             joint_names: trajectory_joints(robot).iter().map(|&i| robot.model.joints[robot.model.movable[i]].name.clone()).collect(),
             file: "trajectory.csv",
-            duration_s: round9(trajectory.times.last().copied().unwrap_or(0.0)),
+            duration_s,
             sample_rate_hz: crate::motion::timing::SAMPLE_RATE,
         },
         simulation: None,
