@@ -5,6 +5,8 @@
 
 pub use parry3d_f64::na;
 
+pub mod nnls;
+
 /// A point in 3-D space, metres.
 pub type Point3 = na::Point3<f64>;
 /// A vector in 3-D space.

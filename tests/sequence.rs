@@ -618,6 +618,30 @@ fn stability_on_the_table_is_the_tipping_angle_at_the_nearest_edge() {
     }
 }
 
+/// A contact normal (from the support into the part) over a patch of `points`.
+fn patch(normal: Vec3, points: &[[f64; 3]]) -> kumitate::geometry::contacts::ContactNormal {
+    kumitate::geometry::contacts::ContactNormal { normal: normal.normalize(), area: 1e-4, points: points.iter().map(|p| kumitate::math::Point3::new(p[0], p[1], p[2])).collect() }
+}
+
+#[test]
+fn a_part_in_a_v_groove_is_wedged_and_stable_but_leaning_on_one_steep_face_is_not() {
+    use kumitate::sequence::stability::stability;
+    // A prism in a 90-degree V-groove along y: its two faces push up and
+    // inwards at 45 degrees, steeper than the 30-degree support angle.
+    let support = 30f64.to_radians();
+    let com = kumitate::math::Point3::new(0.0, 0.0, 0.02);
+    let left = patch(Vec3::new(1.0, 0.0, 1.0), &[[-0.01, -0.02, 0.01], [-0.01, 0.02, 0.01], [-0.005, 0.02, 0.015], [-0.005, -0.02, 0.015]]);
+    let right = patch(Vec3::new(-1.0, 0.0, 1.0), &[[0.01, -0.02, 0.01], [0.01, 0.02, 0.01], [0.005, 0.02, 0.015], [0.005, -0.02, 0.015]]);
+    let wedged = stability([&left, &right], &com, support);
+    assert!(wedged.failure.is_none() && wedged.angle > 0.0, "{wedged:?}");
+    // One face alone pushes it sideways: nothing balances that without friction.
+    let leaning = stability([&left], &com, support);
+    assert_eq!(leaning.failure.as_deref(), Some("unstable: nothing supports it from below"));
+    // The V's faces off to one side of the centre of mass cannot hold its torque.
+    let shifted: Vec<_> = [&left, &right].iter().map(|n| patch(n.normal, &n.points.iter().map(|p| [p.x + 0.03, p.y, p.z]).collect::<Vec<_>>())).collect();
+    assert!(stability(shifted.iter(), &com, support).failure.is_some(), "a groove beside the part does not hold it");
+}
+
 #[test]
 fn an_overhanging_part_is_unstable_and_the_reason_gives_the_overhang() {
     // A bar lying on a one-cube post with only its end cube on it: its centre of mass
