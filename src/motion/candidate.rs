@@ -385,8 +385,7 @@ fn plan_joint(c: &Context, arm: &Arm, part: &str, segment: &'static str, base: &
         let poses = robot.link_poses(&Pose::identity(), &q);
         robot.collision.first_collision(&robot.model, &poses, &world, &held_list).is_none()
     };
-    let lower: Vec<f64> = arm.lower.iter().map(|l| l.max(-std::f64::consts::PI)).collect();
-    let upper: Vec<f64> = arm.upper.iter().map(|u| u.min(std::f64::consts::PI)).collect();
+    let (lower, upper) = planning_bounds(&arm.lower, &arm.upper, from, to);
     let query = JointQuery { arm: &arm.name, part, segment, lower: &lower, upper: &upper, start: from, goal: to, valid: Box::new(valid) };
     let path = c.planner.plan(query)?;
     let model = &c.robot.model;
@@ -400,4 +399,32 @@ fn plan_joint(c: &Context, arm: &Arm, part: &str, segment: &'static str, base: &
         })
         .collect();
     Ok((waypoints, path.planning_ms))
+}
+
+/// The joint planner's bounds for one query: the joints' limits within one
+/// turn (-pi to pi: a joint with a wider range, such as a UR5e's +-2 pi, is
+/// searched over one turn), widened to hold the query's start and goal (an
+/// IK solution may lie beyond pi within the joint's real limits).
+fn planning_bounds(lower: &[f64], upper: &[f64], from: &[f64], to: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    use std::f64::consts::PI;
+    let at = |v: &[f64], k: usize| v.get(k).copied().unwrap_or(0.0);
+    let low = lower.iter().enumerate().map(|(k, l)| l.max(-PI).min(at(from, k)).min(at(to, k))).collect();
+    let high = upper.iter().enumerate().map(|(k, u)| u.min(PI).max(at(from, k)).max(at(to, k))).collect();
+    (low, high)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::planning_bounds;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn the_planner_searches_one_turn_but_always_holds_the_start_and_the_goal() {
+        let (two_pi, nextage) = ([-2.0 * PI, 2.0 * PI], [-2.84489, 2.84489]);
+        // A UR5e-like joint: one turn, widened to a goal at 4 rad.
+        assert_eq!(planning_bounds(&[two_pi[0]], &[two_pi[1]], &[0.0], &[4.0]), (vec![-PI], vec![4.0]));
+        assert_eq!(planning_bounds(&[two_pi[0]], &[two_pi[1]], &[-3.5], &[1.0]), (vec![-3.5], vec![PI]));
+        // A NEXTAGE joint: its own limits, inside one turn.
+        assert_eq!(planning_bounds(&[nextage[0]], &[nextage[1]], &[0.5], &[-1.0]), (vec![nextage[0]], vec![nextage[1]]));
+    }
 }
