@@ -302,7 +302,7 @@ fn the_schedule_hands_out_each_samples_moments_as_a_scan_of_every_step_finds_the
             let mut t = [0; 9].map(|_| pick(samples));
             t.sort();
             let side = [None, Some(0), Some(1)][pick(3)];
-            Marks { side, held: (t[0], t[5]), transfer: (t[1], t[2]), insert: (t[3], t[4]), retreat: (t[6], t[7]), released: t[7], settled: t[8] }
+            Marks { side, held: (t[0], t[5]), transfer: (t[1], t[2]), insert: (t[3], t[4]), retreat: (t[6], t[7]), settled: t[8] }
         })
         .collect();
     let mut schedule = Schedule::new(&marks);
@@ -318,7 +318,7 @@ fn the_schedule_hands_out_each_samples_moments_as_a_scan_of_every_step_finds_the
             assert_eq!(has(Moment::TransferStarts), m.transfer.0 == i);
             assert_eq!(has(Moment::TransferEnds), m.transfer.1 == i && m.transfer.1 > m.transfer.0);
             assert_eq!(has(Moment::InsertStarts), m.insert.0 == i);
-            assert_eq!(has(Moment::Released), m.released == i);
+            assert_eq!(has(Moment::Released), m.retreat.1 == i);
             assert_eq!(has(Moment::Settled), m.settled == i);
         }
     }

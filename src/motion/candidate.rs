@@ -9,7 +9,7 @@ use super::joint_planner::JointQuery;
 use super::steps::{Context, IkStats, KeyConfigurations, PlannedStep, Segment, SegmentKind};
 use crate::math::{Pose, Rotation, Vec3};
 use crate::robot::collision::{Attached, Obstacle};
-use crate::robot::ik::{self, IkOptions};
+use crate::robot::ik::{self, IkOptions, IkSolution};
 use crate::robot::Arm;
 use std::sync::Arc;
 
@@ -182,12 +182,14 @@ impl Solver<'_> {
     /// `world` (another branch when the nearest one collides); `at` names the
     /// key pose.
     fn ik(&mut self, at: &'static str, target_world: &Pose, q_full: &[f64], reference: &[f64], world: &[Obstacle], held: Option<&Attached>) -> Outcome<Vec<f64>> {
-        Ok(self.ik_branches(at, target_world, q_full, reference, world, held)?.0)
+        let (nearest, _) = self.ik_branches(at, target_world, q_full, reference, world, held)?;
+        Ok(self.chosen(nearest))
     }
 
     /// The collision-free IK branches at `target_world` (up to six): the
     /// nearest to `reference`, which [`Solver::ik`] returns, and the others.
-    fn ik_branches(&mut self, at: &'static str, target_world: &Pose, q_full: &[f64], reference: &[f64], world: &[Obstacle], held: Option<&Attached>) -> Outcome<(Vec<f64>, Vec<Vec<f64>>)> {
+    /// None is counted in the statistics until it is [`Solver::chosen`].
+    fn ik_branches(&mut self, at: &'static str, target_world: &Pose, q_full: &[f64], reference: &[f64], world: &[Obstacle], held: Option<&Attached>) -> Outcome<(IkSolution, Vec<IkSolution>)> {
         let target = self.c.base.inverse() * target_world;
         let opt = IkOptions { seed: self.c.options.seed, ..IkOptions::default() };
         let p = target_world.translation.vector;
@@ -200,12 +202,7 @@ impl Solver<'_> {
             let q = self.full(q_full, &s.q);
             let poses = self.c.robot.link_poses(&Pose::identity(), &q);
             match self.c.robot.collision.first_collision(&self.c.robot.model, &poses, world, &held) {
-                None => {
-                    if free.is_empty() {
-                        self.record(s.position_error, s.orientation_error);
-                    }
-                    free.push(s.q);
-                }
+                None => free.push(s),
                 Some(pair) => {
                     first_hit.get_or_insert((pair, s.q));
                 }
@@ -217,6 +214,12 @@ impl Solver<'_> {
         }
         let (pair, configuration) = first_hit.unwrap_or_default();
         Err(StepFailure::IkCollides { at, target: position, pair, configuration })
+    }
+
+    /// The IK solution used at a key pose: counted in the statistics.
+    fn chosen(&mut self, solution: IkSolution) -> Vec<f64> {
+        self.record(solution.position_error, solution.orientation_error);
+        solution.q
     }
 
     fn record(&mut self, position: f64, orientation: f64) {
@@ -304,16 +307,16 @@ fn solve_lines(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, q_open: &
 /// first failure is the one reported.
 fn insertion(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, q_closed: &[f64], q_lift: &[f64]) -> Outcome<(Vec<f64>, Vec<Vec<f64>>)> {
     let (nearest, others) = solver.ik_branches("preinsert", &poses.preinsert, q_closed, q_lift, &worlds.without_part, Some(&worlds.attached))?;
-    let failure = match solver.line(SegmentKind::Insert, q_closed, &nearest, &poses.grasp_goal) {
-        Ok(line) => return Ok((nearest, line)),
+    let failure = match solver.line(SegmentKind::Insert, q_closed, &nearest.q, &poses.grasp_goal) {
+        Ok(line) => return Ok((solver.chosen(nearest), line)),
         Err(failure) => failure,
     };
     if let Some(found) = outward_insertion(solver, poses, worlds, q_closed, q_lift) {
         return Ok(found);
     }
-    for q_preinsert in others {
-        if let Ok(line) = solver.line(SegmentKind::Insert, q_closed, &q_preinsert, &poses.grasp_goal) {
-            return Ok((q_preinsert, line));
+    for branch in others {
+        if let Ok(line) = solver.line(SegmentKind::Insert, q_closed, &branch.q, &poses.grasp_goal) {
+            return Ok((solver.chosen(branch), line));
         }
     }
     Err(failure)

@@ -191,7 +191,6 @@ fn read_step(s: &Value, k: usize, scene: &Scene, robot: &Robot) -> std::result::
         insert: span("insert", false).unwrap_or((transfer.1, transfer.1)),
         held: (span("grasp", false)?.0, span("release", false)?.0),
         retreat: span("retreat", false)?,
-        released: span("retreat", false)?.1,
         settled: span("transit", true)?.1,
     };
     check_phases(&timing).map_err(|reason| (field("segments"), reason))?;

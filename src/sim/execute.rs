@@ -102,10 +102,9 @@ pub struct StepTiming {
     /// From the start of the grasp to the start of the release: the hand
     /// squeezes (its position target is beyond the part's width).
     pub held: (f64, f64),
-    /// The retreat after release: start and end.
+    /// The retreat after release: start and end (its end is when the
+    /// part's pose after release is taken).
     pub retreat: (f64, f64),
-    /// End of the retreat after release (= `retreat.1`).
-    pub released: f64,
     /// End of the step (the arm is back home).
     pub settled: f64,
 }
@@ -127,7 +126,6 @@ pub fn step_timings(plan: &MotionPlan, spans: &[Vec<(f64, f64)>]) -> Vec<StepTim
                 insert: find(SegmentKind::Insert, false),
                 held: (find(SegmentKind::Grasp, false).0, find(SegmentKind::Release, false).0),
                 retreat: find(SegmentKind::Retreat, false),
-                released: find(SegmentKind::Retreat, false).1,
                 settled: find(SegmentKind::Transit, true).1,
             }
         })
@@ -292,7 +290,6 @@ impl<'a> Execution<'a> {
                 insert: (index_of(t.insert.0), index_of(t.insert.1)),
                 retreat: (index_of(t.retreat.0), index_of(t.retreat.1)),
                 held: (index_of(t.held.0), index_of(t.held.1)),
-                released: index_of(t.released),
                 settled: index_of(t.settled),
             })
             .collect();

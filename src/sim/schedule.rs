@@ -14,12 +14,10 @@ pub struct Marks {
     pub transfer: (usize, usize),
     /// The insertion (the straight line into the assembly): start and end.
     pub insert: (usize, usize),
-    /// The retreat after the release: start and end.
+    /// The retreat after the release: start and end (`Released` at its end).
     pub retreat: (usize, usize),
     /// From the grasp to the release: the hand squeezes (end excluded).
     pub held: (usize, usize),
-    /// The end of the retreat.
-    pub released: usize,
     /// The end of the step.
     pub settled: usize,
 }
@@ -81,7 +79,7 @@ impl Schedule {
                 add(m.transfer.1, Moment::TransferEnds);
             }
             add(m.insert.0, Moment::InsertStarts);
-            add(m.released, Moment::Released);
+            add(m.retreat.1, Moment::Released);
             add(m.settled, Moment::Settled);
         }
         events.sort_by_key(|e| (e.sample, e.step, e.moment));
