@@ -35,8 +35,10 @@ struct Common {
 /// How the sequence is searched: `sequence`, `plan` and `demo` take the same flags.
 #[derive(clap::Args, Clone, Copy)]
 struct SequenceArgs {
-    /// subsets: exact search over placed sets (default); permutations: the paper's Alg. 1.
-    #[arg(long, value_enum, default_value_t = SearchArg::Subsets)]
+    /// auto: subsets up to 20 moved parts, best-first above; subsets: exact
+    /// search over every feasible placed set; best-first: exact, guided by an
+    /// admissible bound; permutations: the paper's Alg. 1.
+    #[arg(long, value_enum, default_value_t = SearchArg::Auto)]
     search: SearchArg,
     /// paper: the paper's values per case; clearance: 1 + clearance angle of n_o in degrees.
     #[arg(long, value_enum, default_value_t = ModeArg::Paper)]
@@ -78,7 +80,9 @@ impl SequenceArgs {
                 max_orders: self.max_orders,
             },
             search: match self.search {
+                SearchArg::Auto => kumitate::sequence::Search::Auto,
                 SearchArg::Subsets => kumitate::sequence::Search::Subsets,
+                SearchArg::BestFirst => kumitate::sequence::Search::BestFirst,
                 SearchArg::Permutations => kumitate::sequence::Search::Permutations,
             },
             reachable_graspability: self.graspability == GraspabilityArg::Reachable,
@@ -226,7 +230,9 @@ enum Command {
 
 #[derive(clap::ValueEnum, Clone, Copy)]
 enum SearchArg {
+    Auto,
     Subsets,
+    BestFirst,
     Permutations,
 }
 
@@ -240,6 +246,30 @@ enum GraspabilityArg {
 enum ModeArg {
     Paper,
     Clearance,
+}
+
+/// Writes to standard output; when the reader has gone (`kumitate ... | head`),
+/// stops quietly instead of panicking as `print!` does.
+fn emit(text: std::fmt::Arguments) {
+    use std::io::Write;
+    if let Err(e) = std::io::stdout().lock().write_fmt(text) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: writing to standard output: {e}");
+        std::process::exit(1);
+    }
+}
+
+/// `print!` through [`emit`].
+macro_rules! say {
+    ($($arg:tt)*) => { emit(format_args!($($arg)*)) };
+}
+
+/// `println!` through [`emit`].
+macro_rules! sayln {
+    () => { emit(format_args!("\n")) };
+    ($($arg:tt)*) => { emit(format_args!("{}\n", format_args!($($arg)*))) };
 }
 
 fn main() -> ExitCode {
@@ -293,7 +323,7 @@ fn run_plan(scene: &std::path::Path, args: PlanArgs) -> Result<ExitCode, Error> 
     };
     let result = kumitate::pipeline::plan(scene, args.out.as_deref(), &options)?;
     if !args.common.quiet {
-        print!("{}", result.summary);
+        say!("{}", result.summary);
     }
     if !result.verified {
         // Also with --quiet: a run that exits 1 says why.
@@ -310,7 +340,7 @@ fn bundled_scenes() -> Result<PathBuf, Error> {
 }
 
 fn print_json(value: &impl serde::Serialize) {
-    println!("{}", serde_json::to_string_pretty(value).unwrap_or_default());
+    sayln!("{}", serde_json::to_string_pretty(value).unwrap_or_default());
 }
 
 fn run(cli: Cli) -> Result<ExitCode, Error> {
@@ -345,11 +375,11 @@ fn doctor(json: bool) -> Result<ExitCode, Error> {
         }
         print_json(&Doctor { schema: "kumitate.doctor/1", ompl: &ompl, mujoco: &mujoco, egl_offscreen: &egl });
     } else {
-        println!("OMPL    {ompl}");
-        println!("MuJoCo  {mujoco}");
+        sayln!("OMPL    {ompl}");
+        sayln!("MuJoCo  {mujoco}");
         match &egl.reason {
-            None => println!("EGL     offscreen context available ({})", egl.vendor),
-            Some(r) => println!("EGL     offscreen context NOT available: {r}"),
+            None => sayln!("EGL     offscreen context available ({})", egl.vendor),
+            Some(r) => sayln!("EGL     offscreen context NOT available: {r}"),
         }
     }
     Ok(ExitCode::SUCCESS)
@@ -362,7 +392,7 @@ fn check(path: &Path, json: bool) -> Result<ExitCode, Error> {
     if json {
         print_json(&report);
     } else {
-        print!("{}", check_text(&report));
+        say!("{}", check_text(&report));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -390,12 +420,12 @@ fn grasps(path: &Path, part: Option<&str>, json: bool, out: Option<&Path>, commo
     } else if !common.quiet {
         for p in &report.parts {
             let s = &p.stats;
-            println!(
+            sayln!(
                 "{:<10} {:>5} grasps  ({} samples, {} axes; rejected: {} friction cone, {} width, {} no opposite face, {} merged, {} hand hits part)",
                 p.part, p.count, s.axes.samples, s.axes.axes, s.axes.outside_friction_cone, s.axes.width_out_of_range, s.axes.no_opposite, s.axes.merged, s.self_collisions
             );
         }
-        println!("planned in {elapsed_ms:.1} ms");
+        sayln!("planned in {elapsed_ms:.1} ms");
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -425,7 +455,7 @@ fn robot(model: Option<String>, fk: Option<&str>, json: bool) -> Result<ExitCode
     if json {
         print_json(&report);
     } else {
-        print!("{}", kumitate::report::robot::robot_text(&report));
+        say!("{}", kumitate::report::robot::robot_text(&report));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -447,9 +477,9 @@ fn simulate(plan: &Path, render: bool, json: bool, time_limit: Option<f64>) -> R
         print_json(&Replay { schema: "kumitate.simulation/1", plan: plan.display().to_string(), report: &report });
     } else {
         for v in &report.steps {
-            println!("{:<12} {:>7.2} mm {:>6.2} deg  slip {:>5.2} mm  {}", v.part, v.position_error_mm, v.orientation_error_deg, v.slip_mm, if v.success { "ok" } else { "FAILED" });
+            sayln!("{:<12} {:>7.2} mm {:>6.2} deg  slip {:>5.2} mm  {}", v.part, v.position_error_mm, v.orientation_error_deg, v.slip_mm, if v.success { "ok" } else { "FAILED" });
         }
-        println!("{} ({:.1} s simulated, {:.0}x real time)", if report.success { "every step verified" } else { "verification failed" }, report.simulated_s, report.real_time_factor);
+        sayln!("{} ({:.1} s simulated, {:.0}x real time)", if report.success { "every step verified" } else { "verification failed" }, report.simulated_s, report.real_time_factor);
     }
     Ok(if report.success { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
@@ -470,7 +500,7 @@ fn sequence(path: &Path, json: bool, out: Option<&Path>, search: SequenceArgs, t
     if json {
         print_json(&report);
     } else if !common.quiet {
-        print!("{}", kumitate::report::sequence::sequence_text(&report));
+        say!("{}", kumitate::report::sequence::sequence_text(&report));
     }
     Ok(if report.optimal_count == 0 { ExitCode::from(1) } else { ExitCode::SUCCESS })
 }
@@ -485,9 +515,9 @@ fn bench(json: bool, out: Option<PathBuf>, scenes: Option<PathBuf>) -> Result<Ex
     if json {
         print_json(&report);
     } else {
-        print!("{}", kumitate::bench::bench_text(&report));
+        say!("{}", kumitate::bench::bench_text(&report));
         for path in written {
-            println!("wrote {}", path.display());
+            sayln!("wrote {}", path.display());
         }
     }
     Ok(ExitCode::SUCCESS)
@@ -501,9 +531,9 @@ fn robot_check(model: Option<String>, out: Option<PathBuf>) -> Result<ExitCode, 
     let path = model.as_deref().map(robot_path).transpose()?.unwrap_or_else(kumitate::robot::Robot::bundled_path);
     let robot = kumitate::robot::Robot::load(&path)?;
     let reach = kumitate::robot::reachability::top_down_reach(&robot, REACH_SPACING, REACH_HEIGHT);
-    print!("{}", kumitate::report::robot_check::robot_check_text(&robot, &reach));
+    say!("{}", kumitate::report::robot_check::robot_check_text(&robot, &reach));
     let file = out.unwrap_or_else(|| PathBuf::from("out").join("robot")).join("reachability.svg");
     kumitate::output::write_atomically(&file, kumitate::report::robot_check::reach_svg(&robot, &reach).as_bytes()).map_err(|e| Error::io(&file, e))?;
-    println!("wrote {}", file.display());
+    sayln!("wrote {}", file.display());
     Ok(ExitCode::SUCCESS)
 }

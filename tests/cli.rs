@@ -144,11 +144,14 @@ fn max_orders_bounds_the_optimal_orders_listed_never_their_count() {
 
 /// 21 free cubes with their start poses (the automatic layout has no room for
 /// them on the default table).
-fn cubes21_toml() -> String {
-    let mut text = String::from("schema = \"kumitate.scene/1\"\nname = \"cubes21\"\nunits = \"mm\"\n\n[table]\nheight = 0.0\ncenter = [450.0, 0.0]\nsize = [800.0, 1200.0]\n\n[assembly]\npose = { xyz = [450.0, 0.0, 0.0] }\n\n");
-    for k in 0..21 {
-        let (x, y) = ((k % 7) as f64 * 50.0 - 150.0, (k / 7) as f64 * 50.0 - 50.0);
-        let (sx, sy) = (150.0 + (k % 11) as f64 * 50.0, if k < 11 { -450.0 } else { 450.0 });
+/// `count` (at most 90) separate 30 mm cubes, each with a start pose of its own.
+fn cubes_toml(count: usize) -> String {
+    let mut text = format!("schema = \"kumitate.scene/1\"\nname = \"cubes{count}\"\nunits = \"mm\"\n\n[table]\nheight = 0.0\ncenter = [450.0, 0.0]\nsize = [800.0, 1200.0]\n\n[assembly]\npose = {{ xyz = [450.0, 0.0, 0.0] }}\n\n");
+    for k in 0..count {
+        let (x, y) = ((k % 9) as f64 * 50.0 - 200.0, (k / 9) as f64 * 50.0 - 150.0);
+        // Three rows of 15 on each side of the assembly.
+        let row = k / 15;
+        let (sx, sy) = (100.0 + (k % 15) as f64 * 50.0, if row < 3 { -550.0 + row as f64 * 50.0 } else { 450.0 + (row - 3) as f64 * 50.0 });
         text.push_str(&format!(
             "[[part]]\nname = \"c{k}\"\npolycube = {{ cube = 30.0, cells = [[0, 0, 0]] }}\npose = {{ xyz = [{x:.1}, {y:.1}, 0.0] }}\nstart = {{ xyz = [{sx:.1}, {sy:.1}, 0.0] }}\ndensity = 700.0\n\n"
         ));
@@ -158,9 +161,9 @@ fn cubes21_toml() -> String {
 
 #[test]
 fn more_parts_than_the_sequence_planner_takes_is_bad_input_naming_the_scene() {
-    let dir = scratch("cli_cubes21");
-    let scene = dir.join("cubes21.toml");
-    std::fs::write(&scene, cubes21_toml()).expect("write scene");
+    let dir = scratch("cli_cubes65");
+    let scene = dir.join("cubes65.toml");
+    std::fs::write(&scene, cubes_toml(65)).expect("write scene");
     let path = scene.to_str().expect("utf-8 path");
     // Loading, check and grasps take any number of parts.
     for args in [vec!["check", path], vec!["grasps", path, "--no-cache", "--quiet"]] {
@@ -168,7 +171,7 @@ fn more_parts_than_the_sequence_planner_takes_is_bad_input_naming_the_scene() {
         assert_eq!(output.status.code(), Some(0), "{args:?}: stderr: {}", text(&output.stderr));
     }
     let output = kumitate(&["sequence", path, "--no-cache"]);
-    assert_bad_input(&output, "cubes21.toml", &["part", "at most 20 parts", "the scene has 21"]);
+    assert_bad_input(&output, "cubes65.toml", &["part", "at most 64 parts", "the scene has 65"]);
     let output = kumitate(&["plan", path, "--no-cache", "--quiet", "-o", dir.join("out").to_str().expect("utf-8 path")]);
-    assert_bad_input(&output, "cubes21.toml", &["at most 20 parts"]);
+    assert_bad_input(&output, "cubes65.toml", &["at most 64 parts"]);
 }

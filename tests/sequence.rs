@@ -260,7 +260,7 @@ fn compare_searches(label: &str, p: &Planned) -> f64 {
     }
     // The same (placed set, part) steps are evaluated, with equal results.
     let evaluator = p.evaluator();
-    let sub = search::subsets(&evaluator);
+    let sub = search::subsets(&evaluator).expect("the lattice is small");
     let perm = search::permutations(&evaluator, None).expect("no deadline");
     let keys = |m: &search::Memo| m.keys().copied().collect::<HashSet<_>>();
     assert_eq!(keys(&sub.memo), keys(&perm.memo), "{label}: the searches evaluate different steps");
@@ -274,9 +274,35 @@ fn compare_searches(label: &str, p: &Planned) -> f64 {
     // The reference search counts its ties one by one.
     assert_eq!(subsets.optimal_count, permutations.optimal_count, "{label}: tie counts differ (best {})", subsets.best);
     assert_eq!(subsets.optimal.len() as u128, subsets.optimal_count.min(DEFAULT_MAX_ORDERS as u128), "{label}: the first max_orders ties are listed");
+    check_best_first(label, p, &subsets, &evaluator, &sub.memo);
     // Last, so that everything above is checked even when this fails.
     assert_eq!(subsets.optimal, permutations.optimal, "{label}: optimal orders differ (best {})", subsets.best);
     subsets.best
+}
+
+/// The best-first search against the subset search's result on the same
+/// scene: the same optimum, ties (counted exactly) and listed optimal orders;
+/// a subset of its evaluations, each equal; up to 6! orders, the same listing.
+#[track_caller]
+/// `evaluator` and `subsets_memo` are the subset search's own (its sweeps are
+/// cached there: comparing the memos costs no sweep again).
+fn check_best_first(label: &str, p: &Planned, subsets: &SequenceResult, evaluator: &Evaluator, subsets_memo: &search::Memo) {
+    let best_first = p.plan(Search::BestFirst);
+    assert_eq!(best_first.search, Search::BestFirst);
+    assert!(ties(best_first.best, subsets.best), "{label}: best {} (best-first) vs {} (subsets)", best_first.best, subsets.best);
+    assert!(best_first.optimal_count_exact, "{label}: the ties of a small scene are all counted");
+    assert_eq!(best_first.optimal_count, subsets.optimal_count, "{label}: tie counts differ");
+    assert_eq!(best_first.optimal, subsets.optimal, "{label}: optimal orders differ");
+    assert!(best_first.evaluations <= subsets.evaluations, "{label}: best-first evaluated {} steps, subsets {}", best_first.evaluations, subsets.evaluations);
+    assert!(best_first.sets_expanded <= subsets.sets_expanded, "{label}: best-first expanded {} sets, subsets {}", best_first.sets_expanded, subsets.sets_expanded);
+    if subsets.orders_total <= seq::LIST_ALL_ORDERS_UP_TO as u128 {
+        assert_same_result(label, subsets, &best_first);
+    }
+    let bf = seq::best_first::best_first(evaluator, None).expect("no deadline");
+    for (key, e) in &bf.memo {
+        let reference = subsets_memo.get(key).unwrap_or_else(|| panic!("{label}: best-first evaluated {key:?}, which the subset search never reaches"));
+        assert_eq!(**e, **reference, "{label}: step {key:?} evaluated differently");
+    }
 }
 
 /// A bridge (two pillars and a lintel) with a block on the table beneath it,
@@ -384,9 +410,11 @@ fn check_subsets_only(label: &str, p: &Planned) -> f64 {
         let listed = subsets.orders.iter().find(|o| &o.order == order).unwrap_or_else(|| panic!("{label}: optimal {order:?} is listed"));
         assert!(ties(listed.score, subsets.best), "{label}: optimal {order:?} scores {} of best {}", listed.score, subsets.best);
     }
-    let sub = search::subsets(&p.evaluator());
+    let evaluator = p.evaluator();
+    let sub = search::subsets(&evaluator).expect("the lattice is small");
     assert_eq!(sub.evaluations, sub.memo.len(), "{label}: one evaluation per (placed set, part)");
     assert_eq!(sub.evaluations, subsets.evaluations, "{label}");
+    check_best_first(label, p, &subsets, &evaluator, &sub.memo);
     subsets.best
 }
 
@@ -431,6 +459,58 @@ fn the_subset_only_checks_hold_on_the_10_brick_wall() {
     assert!(scene.parts.len() > PERMUTATIONS_UP_TO);
     let best = check_subsets_only("wall10", &prepare(scene, 0));
     assert!(best > 0.0, "the wall can be built");
+}
+
+#[test]
+fn best_first_proves_the_optimum_of_a_21_brick_wall_without_every_feasible_subset() {
+    // Above 20 moved parts the default search is best-first.
+    let scene = kumitate::scene::load_str(&kumitate::bench::brick_wall(&[6, 5, 4, 3, 2, 1]), Path::new("wall21.toml")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(scene.parts.len(), 21);
+    let p = prepare(scene, 0);
+    let auto = p.plan(Search::Auto);
+    assert_eq!(auto.search, Search::BestFirst, "auto above 20 parts");
+    let subsets = p.plan(Search::Subsets);
+    assert!(auto.best > 0.0, "the wall can be built");
+    assert!(ties(auto.best, subsets.best), "best {} (best-first) vs {} (subsets)", auto.best, subsets.best);
+    assert_eq!((auto.optimal_count, &auto.optimal), (subsets.optimal_count, &subsets.optimal), "the same ties");
+    assert!(auto.optimal_count_exact);
+    assert!(
+        auto.sets_expanded < subsets.sets_expanded && auto.evaluations < subsets.evaluations,
+        "best-first expanded {} sets ({} evaluations), the subset search's lattice has {} ({} evaluations)",
+        auto.sets_expanded,
+        auto.evaluations,
+        subsets.sets_expanded,
+        subsets.evaluations
+    );
+    eprintln!("wall21: best-first {} sets, {} evaluations; subsets {} sets, {} evaluations", auto.sets_expanded, auto.evaluations, subsets.sets_expanded, subsets.evaluations);
+}
+
+#[test]
+fn best_first_says_when_its_tie_count_is_only_a_lower_bound() {
+    // Eight cubes far apart: every order ties, 8! of them over all 2^8 sets.
+    let parts: Vec<(String, Vec<[i64; 3]>)> = (0..8).map(|k| (format!("c{k}"), vec![[6 * (k % 4), 6 * (k / 4), 0]])).collect();
+    let scene = kumitate::scene::load_str(&scene_toml("cubes8", 30.0, &parts), Path::new("cubes8.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let p = prepare(scene, 0);
+    let evaluator = p.evaluator();
+    let exact = seq::best_first::best_first(&evaluator, None).expect("no deadline");
+    let cut = seq::best_first::best_first_counting_ties(&evaluator, None, 4).expect("no deadline");
+    assert!(exact.optimal_count_exact, "{} ties over {} sets", exact.optimal_count, exact.sets_expanded);
+    assert!(!cut.optimal_count_exact, "4 sets after the first optimal order cannot count {} ties", exact.optimal_count);
+    assert!(ties(cut.best, exact.best), "the optimum is proven before the ties are counted");
+    assert!(cut.optimal_count >= 1 && cut.optimal_count < exact.optimal_count, "{} of {} ties", cut.optimal_count, exact.optimal_count);
+    assert!(cut.sets_expanded < exact.sets_expanded, "the plateau was cut: {} of {} sets", cut.sets_expanded, exact.sets_expanded);
+    for order in &cut.optimal {
+        let mut placed = 0u64;
+        let steps: Vec<&seq::StepEval> = order
+            .iter()
+            .map(|&j| {
+                let e = exact.memo.get(&(placed, j)).unwrap_or_else(|| panic!("{order:?}: step {j} evaluated"));
+                placed |= bit(j);
+                e.as_ref()
+            })
+            .collect();
+        assert!(ties(search::score(&steps), exact.best), "{order:?} is listed optimal");
+    }
 }
 
 /// A random assembly of `count` polycubes on a grid (cells x, y in 0..3, z in

@@ -18,6 +18,7 @@ pub mod large;
 pub mod motion;
 pub mod ompl_log;
 pub mod record;
+pub mod sequence_search;
 
 pub use ompl_log::OmplExperiment;
 pub use record::{Problem, RunRecord, RunStatus};
@@ -182,6 +183,8 @@ pub fn run(scenes: &Path) -> Result<BenchReport> {
     grasp_planning(scenes, &mut out)?;
     hand_collisions(scenes, &mut out)?;
     wall_sequences(&mut out)?;
+    sequence_search::scaling(&mut out)?;
+    sequence_search::pyramid_json(&mut out)?;
     let (figure, run) = large::wall12()?;
     out.push(figure, vec![run]);
     let (figure, run) = large::large_mesh()?;
@@ -248,14 +251,6 @@ fn hand_collisions(scenes: &Path, out: &mut Measured) -> Result<()> {
     Ok(())
 }
 
-/// The record of a sequence search that returned `found`.
-fn sequence_run(name: &str, search: &str, scene: &str, seconds: f64, found: &sequence::SequenceResult) -> RunRecord {
-    RunRecord::new(name, search, Problem::in_scene(scene, 0), None, RunStatus::ExactSolution, seconds)
-        .with("evaluations", found.evaluations as f64)
-        .with("optimal_orders", found.optimal_count as f64)
-        .with("best_score", found.best)
-}
-
 /// Sequence search on the 10-brick wall: subsets (exact) vs permutations (the
 /// paper's Alg. 1, time-limited).
 fn wall_sequences(out: &mut Measured) -> Result<()> {
@@ -267,7 +262,7 @@ fn wall_sequences(out: &mut Measured) -> Result<()> {
     let subsets = sequence::plan(&wall, &contacts, &wall_sets, SequenceOptions::default(), Search::Subsets, None)?;
     let subsets_s = started.elapsed().as_secs_f64();
     let note = format!("{} evaluations (bound n*2^(n-1) = 5120), {} optimal orders, best score {:.2}", subsets.evaluations, subsets.optimal_count, subsets.best);
-    out.push(Figure::new(name, subsets_s * 1e3, "ms", 2000.0, "budget (issue 4)", note), vec![sequence_run(name, "sequence subsets", &wall.name, subsets_s, &subsets)]);
+    out.push(Figure::new(name, subsets_s * 1e3, "ms", 2000.0, "budget (issue 4)", note), vec![sequence_search::sequence_run(name, "sequence subsets", &wall.name, subsets_s, &subsets)]);
     let name = "sequence search, 10-brick wall, --search permutations";
     let limit = 60.0;
     let started = Instant::now();
@@ -277,7 +272,7 @@ fn wall_sequences(out: &mut Measured) -> Result<()> {
         Ok(p) => {
             let agrees = p.optimal == subsets.optimal && p.optimal_count == subsets.optimal_count;
             let note = format!("{} evaluations, {} optimal orders, agrees with subsets: {agrees}", p.evaluations, p.optimal_count);
-            (note, sequence_run(name, "sequence permutations", &wall.name, perm_s, &p).with("agrees_with_subsets", if agrees { 1.0 } else { 0.0 }))
+            (note, sequence_search::sequence_run(name, "sequence permutations", &wall.name, perm_s, &p).with("agrees_with_subsets", if agrees { 1.0 } else { 0.0 }))
         }
         Err(e) => {
             let status = if e.to_string().contains("time limit") { RunStatus::Timeout } else { RunStatus::Error };

@@ -31,7 +31,7 @@ pub struct SequenceStage {
 
 impl Default for SequenceStage {
     fn default() -> Self {
-        SequenceStage { options: SequenceOptions::default(), search: Search::Subsets, reachable_graspability: false }
+        SequenceStage { options: SequenceOptions::default(), search: Search::Auto, reachable_graspability: false }
     }
 }
 

@@ -32,8 +32,14 @@ pub struct SequenceReport {
     pub optimal_count: u128,
     /// True when `optimal_count` > the orders `optimal` lists.
     pub optimal_truncated: bool,
+    /// False when `optimal_count` is a lower bound (the best-first search
+    /// stopped walking a plateau of ties; the optimum itself is proven).
+    pub optimal_count_exact: bool,
     pub best_score: f64,
     pub evaluations: usize,
+    /// Placed sets whose steps the search evaluated (for `subsets`: the
+    /// feasible-subset lattice).
+    pub sets_expanded: usize,
     /// The failures after the most parts placed, by failed quality (any scene size).
     pub deepest_failures: DeepestFailuresReport,
     pub elapsed_ms: f64,
@@ -121,8 +127,10 @@ pub fn sequence_report(scene: &Scene, r: &SequenceResult) -> SequenceReport {
         optimal: r.optimal.iter().map(|o| o.iter().map(|&i| scene.parts[i].name.clone()).collect()).collect(),
         optimal_count: r.optimal_count,
         optimal_truncated: r.optimal_truncated(),
+        optimal_count_exact: r.optimal_count_exact,
         best_score: round9(r.best),
         evaluations: r.evaluations,
+        sets_expanded: r.sets_expanded,
         deepest_failures: DeepestFailuresReport {
             placed_parts: r.deepest_failures.placed_parts,
             by_cause: r
@@ -208,7 +216,12 @@ pub fn sequence_text(report: &SequenceReport) -> String {
     let mut s = String::new();
     let n = report.parts.len();
     let fixed = if report.fixed_parts.is_empty() { String::new() } else { format!(" (fixed first: {})", report.fixed_parts.join(", ")) };
-    let _ = writeln!(s, "scene {}: {} parts{fixed}, {} orders, search {:?}, {} evaluations, {:.1} ms", report.scene, n, report.orders_total, report.search, report.evaluations, report.elapsed_ms);
+    let search = serde_json::to_value(report.search).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
+    let _ = writeln!(
+        s,
+        "scene {}: {} parts{fixed}, {} orders, search {search}, {} evaluations over {} sets, {:.1} ms",
+        report.scene, n, report.orders_total, report.evaluations, report.sets_expanded, report.elapsed_ms
+    );
     let rows = table_rows(report);
     let headers = ["stability (rad)", "graspability", "assemblability (case)"];
     // Widths of the values and suffixes of step k in quality q, then of each quality's column.
@@ -326,7 +339,8 @@ fn table_footer(report: &SequenceReport) -> String {
             let _ = writeln!(s, "  hint: if a fixture holds {} on the table, declare it `fixed = true` in its [[part]] (docs/scene.md)", c.example_part);
         }
     } else {
-        let shown = if report.optimal_truncated { format!("{}, showing {}", report.optimal_count, report.optimal.len()) } else { report.optimal_count.to_string() };
+        let at_least = if report.optimal_count_exact { "" } else { "at least " };
+        let shown = if report.optimal_truncated { format!("{at_least}{}, showing {}", report.optimal_count, report.optimal.len()) } else { format!("{at_least}{}", report.optimal_count) };
         let _ = writeln!(s, "optimal ({shown}): {}", report.optimal.iter().map(|o| o.join(" <- ")).collect::<Vec<_>>().join("; "));
     }
     s

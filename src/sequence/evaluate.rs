@@ -41,6 +41,17 @@ pub enum AssemblabilityMode {
     Clearance,
 }
 
+impl AssemblabilityMode {
+    /// The largest value a step can have in this mode.
+    pub fn max_value(self) -> f64 {
+        match self {
+            AssemblabilityMode::Paper => super::assemblability::Case::A.value(),
+            // 1 + a clearance angle of at most 90 degrees.
+            AssemblabilityMode::Clearance => 91.0,
+        }
+    }
+}
+
 /// Options of the sequence planner. The defaults are the paper's planner.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SequenceOptions {
@@ -179,6 +190,16 @@ impl Evaluator<'_> {
             Ok(()) => eval,
             Err(reason) => eval.failed("assemblability", reason),
         }
+    }
+
+    /// How many grasps of `j` are accessible onto the set `placed`: its
+    /// graspability, whatever its stability there. Placing more parts never
+    /// raises it (the bound of the best-first search).
+    pub fn accessible_grasp_count(&self, placed: u64, j: usize) -> usize {
+        let mut eval = StepEval::blank();
+        // The count is the same whether or not every grasp is lost.
+        let _ = self.evaluate_graspability(&self.placed(placed), j, &mut eval);
+        eval.graspability
     }
 
     /// The stability margin of `j` on its supports (the table and `base`), and

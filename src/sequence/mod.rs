@@ -4,6 +4,7 @@
 //! for every infeasible order.
 
 pub mod assemblability;
+pub mod best_first;
 pub mod evaluate;
 pub mod search;
 pub mod stability;
@@ -24,7 +25,7 @@ pub const LISTED_BEST_ORDERS: usize = 100;
 const BEST_ORDERS_WALK: usize = 200_000;
 /// The most parts the sequence planner takes: its searches keep per-subset
 /// state, up to 2^n sets and n * 2^(n-1) evaluations.
-pub const MAX_PARTS: usize = 20;
+pub const MAX_PARTS: usize = 64;
 
 /// Refuses a scene with more than [`MAX_PARTS`] parts, naming the scene file
 /// (bad input, exit 2). Loading, `check` and `grasps` take any number of parts.
@@ -70,10 +71,17 @@ pub struct SequenceResult {
     pub optimal: Vec<Vec<usize>>,
     /// How many orders have the best score, listed or not (counted, never enumerated).
     pub optimal_count: u128,
+    /// False when `optimal_count` is only a lower bound (the best-first
+    /// search met more ties than it walks).
+    pub optimal_count_exact: bool,
     /// The best score (0: no feasible order).
     pub best: f64,
-    /// (placed set, part) evaluations computed.
+    /// (placed set, part) evaluations the search computed (the listing of all
+    /// orders of a small scene may add some, not counted).
     pub evaluations: usize,
+    /// Placed sets whose steps the search evaluated: for the subset search,
+    /// the size of the feasible-subset lattice.
+    pub sets_expanded: usize,
     /// Where the search got stuck: the failures after the most parts placed.
     pub deepest_failures: DeepestFailures,
     /// Wall time, ms.
@@ -171,14 +179,18 @@ pub fn plan_with_reachability(
     check_part_count(scene)?;
     let n = scene.parts.len();
     let evaluator = Evaluator { scene, contacts, grasps, options, reachable, sweeps: Default::default() };
-    let found = match search {
-        Search::Subsets => search::subsets_until(&evaluator, deadline).map_err(crate::Error::Infeasible)?,
-        Search::Permutations => search::permutations(&evaluator, deadline).map_err(crate::Error::Infeasible)?,
-    };
     // Orders begin with the fixed parts in scene order: only the others are permuted.
     let fixed = scene.fixed_parts();
+    let search = search.resolve(n - fixed.len());
+    let mut found = match search {
+        Search::Auto | Search::Subsets => search::subsets_until(&evaluator, deadline),
+        Search::BestFirst => best_first::best_first(&evaluator, deadline),
+        Search::Permutations => search::permutations(&evaluator, deadline),
+    }
+    .map_err(crate::Error::Infeasible)?;
     let orders_total: u128 = (1..=(n - fixed.len()) as u128).product();
-    let orders = list_orders(n, &fixed, &found.memo, &found.optimal, found.best, orders_total);
+    let deepest_failures = DeepestFailures::from_memo(&found.memo);
+    let orders = list_orders(&evaluator, &fixed, &mut found.memo, &found.optimal, found.best, orders_total);
     Ok(SequenceResult {
         search,
         options,
@@ -186,24 +198,29 @@ pub fn plan_with_reachability(
         orders,
         optimal: found.optimal,
         optimal_count: found.optimal_count,
+        optimal_count_exact: found.optimal_count_exact,
         best: found.best,
         evaluations: found.evaluations,
-        deepest_failures: DeepestFailures::from_memo(&found.memo),
+        sets_expanded: found.sets_expanded,
+        deepest_failures,
         elapsed_ms: started.elapsed().as_secs_f64() * 1e3,
     })
 }
 
-/// Lists orders from the memo without evaluating anything: all of them (the
-/// `fixed` parts first, then every permutation of the others) when `total`
-/// <= [`LIST_ALL_ORDERS_UP_TO`], else the listed `optimal` ones and the best
-/// others found by a bounded walk. Never more than that, however many orders
-/// tie (the unlisted ties are counted elsewhere).
-fn list_orders(n: usize, fixed: &[usize], memo: &Memo, optimal: &[Vec<usize>], best: f64, total: u128) -> Vec<OrderResult> {
+/// Lists orders from the memo: all of them (the `fixed` parts first, then
+/// every permutation of the others) when `total` <= [`LIST_ALL_ORDERS_UP_TO`],
+/// evaluating the steps a best-first search skipped; else the listed
+/// `optimal` ones and the best others found by a bounded walk over the memo.
+/// Never more than that, however many orders tie (the unlisted ties are
+/// counted elsewhere).
+fn list_orders(evaluator: &Evaluator, fixed: &[usize], memo: &mut Memo, optimal: &[Vec<usize>], best: f64, total: u128) -> Vec<OrderResult> {
+    let n = evaluator.scene.parts.len();
     let mut out = Vec::new();
     if total <= LIST_ALL_ORDERS_UP_TO as u128 {
         let mut order: Vec<usize> = fixed.to_vec();
         order.extend((0..n).filter(|i| !fixed.contains(i)));
         loop {
+            evaluate_missing(evaluator, &order, memo);
             out.push(order_result(&order, memo));
             if !search::next_permutation(&mut order[fixed.len()..]) {
                 break;
@@ -270,6 +287,19 @@ impl BestOthers<'_> {
     fn finish(mut self) -> Vec<OrderResult> {
         self.trim();
         self.found
+    }
+}
+
+/// Evaluates the steps of `order` that `memo` lacks, up to its first
+/// infeasible step.
+fn evaluate_missing(evaluator: &Evaluator, order: &[usize], memo: &mut Memo) {
+    let mut placed = 0u64;
+    for &j in order {
+        let e = memo.entry((placed, j)).or_insert_with(|| Arc::new(evaluator.evaluate(placed, j)));
+        if !e.feasible() {
+            return;
+        }
+        placed |= 1 << j;
     }
 }
 

@@ -22,12 +22,39 @@ use std::sync::Arc;
 
 /// Which search.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "kebab-case")]
 pub enum Search {
-    /// Dynamic programming over placed sets (default).
+    /// The default: [`Search::Subsets`] up to [`AUTO_SUBSETS_UP_TO`] moved
+    /// parts, [`Search::BestFirst`] above. Results name the search used.
+    Auto,
+    /// Dynamic programming over placed sets: every feasible subset.
     Subsets,
+    /// Best-first over placed sets with an admissible bound
+    /// ([`super::best_first`]): exact, without every feasible subset.
+    BestFirst,
     /// The paper's Alg. 1 over all n! orders.
     Permutations,
+}
+
+/// [`Search::Auto`] uses the subset search up to this many moved parts: its
+/// whole lattice (every feasible subset) then stays small enough, and it
+/// gives the most complete failure reasons and fallback orders.
+pub const AUTO_SUBSETS_UP_TO: usize = 20;
+
+/// The subset search gives up when its lattice holds more feasible sets
+/// than this (memory: a front per set).
+pub const SUBSET_LATTICE_LIMIT: usize = 2_000_000;
+
+impl Search {
+    /// The search [`Search::Auto`] stands for with `moved` parts to place;
+    /// any other search is itself.
+    pub fn resolve(self, moved: usize) -> Search {
+        match self {
+            Search::Auto if moved <= AUTO_SUBSETS_UP_TO => Search::Subsets,
+            Search::Auto => Search::BestFirst,
+            other => other,
+        }
+    }
 }
 
 /// Relative tolerance under which two scores tie.
@@ -45,8 +72,14 @@ pub struct SearchResult {
     pub optimal: Vec<Vec<usize>>,
     /// How many orders have the best score, listed or not (0 when none is feasible).
     pub optimal_count: u128,
+    /// False when `optimal_count` is a lower bound: the best-first search
+    /// stopped counting ties on a plateau too large to walk.
+    pub optimal_count_exact: bool,
     /// Evaluations computed.
     pub evaluations: usize,
+    /// Placed sets whose steps were evaluated (for the subset search: every
+    /// feasible set, the size of its lattice).
+    pub sets_expanded: usize,
     /// Every evaluation made (for listing orders without evaluating again).
     pub memo: Memo,
 }
@@ -61,7 +94,7 @@ pub fn score(steps: &[&StepEval]) -> f64 {
 }
 
 /// The running minima after step `e` (unchanged by a fixed part's step).
-fn with_step(m: Minima, e: &StepEval) -> Minima {
+pub(super) fn with_step(m: Minima, e: &StepEval) -> Minima {
     if e.fixed {
         return m;
     }
@@ -70,7 +103,7 @@ fn with_step(m: Minima, e: &StepEval) -> Minima {
 
 /// The fixed parts of the evaluator's scene in scene order (every order's
 /// prefix) and their set.
-fn fixed_prefix(evaluator: &Evaluator) -> (Vec<usize>, u64) {
+pub(super) fn fixed_prefix(evaluator: &Evaluator) -> (Vec<usize>, u64) {
     let fixed = evaluator.scene.fixed_parts();
     let set = fixed.iter().fold(0u64, |set, &i| set | (1 << i));
     (fixed, set)
@@ -78,7 +111,7 @@ fn fixed_prefix(evaluator: &Evaluator) -> (Vec<usize>, u64) {
 
 /// The memo entries of the fixed prefix: each fixed part placed onto the
 /// fixed parts before it, not evaluated ([`StepEval::fixed`]).
-fn fixed_steps(fixed: &[usize]) -> Memo {
+pub(super) fn fixed_steps(fixed: &[usize]) -> Memo {
     let mut memo = Memo::new();
     let mut placed = 0u64;
     for &i in fixed {
@@ -141,7 +174,8 @@ pub fn permutations(evaluator: &Evaluator, deadline: Option<std::time::Instant>)
             break;
         }
     }
-    Ok(SearchResult { best, optimal: ties_found.listed, optimal_count: ties_found.count, evaluations, memo })
+    let sets_expanded = memo.keys().map(|(placed, _)| *placed).collect::<std::collections::HashSet<_>>().len();
+    Ok(SearchResult { best, optimal: ties_found.listed, optimal_count: ties_found.count, optimal_count_exact: true, evaluations, sets_expanded, memo })
 }
 
 /// The orders tying the best score so far, in the order found: counted, and
@@ -181,26 +215,22 @@ pub fn next_permutation(v: &mut [usize]) -> bool {
     true
 }
 
-#[derive(Clone)]
-struct FrontEntry {
-    minima: (f64, f64, f64),
-}
-
-/// Exact dynamic programming over placed sets; evaluations of a layer run in parallel.
-pub fn subsets(evaluator: &Evaluator) -> SearchResult {
-    // Without a deadline the search cannot time out.
-    subsets_until(evaluator, None).unwrap_or_else(|_| SearchResult { best: 0.0, optimal: Vec::new(), optimal_count: 0, evaluations: 0, memo: Memo::new() })
+/// Exact dynamic programming over placed sets; evaluations of a layer run in
+/// parallel. Fails only when the lattice outgrows [`SUBSET_LATTICE_LIMIT`].
+pub fn subsets(evaluator: &Evaluator) -> Result<SearchResult, String> {
+    subsets_until(evaluator, None)
 }
 
 /// [`subsets`] that gives up (with the number of subset layers completed) once
-/// `deadline` has passed; checked between layers.
+/// `deadline` has passed, checked between layers, or when the lattice
+/// outgrows [`SUBSET_LATTICE_LIMIT`].
 pub fn subsets_until(evaluator: &Evaluator, deadline: Option<std::time::Instant>) -> Result<SearchResult, String> {
     let n = evaluator.scene.parts.len();
     let full: u64 = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
     // The search starts from the fixed parts, placed and not evaluated.
     let (fixed, fixed_set) = fixed_prefix(evaluator);
-    let mut fronts: HashMap<u64, Vec<FrontEntry>> = HashMap::new();
-    fronts.insert(fixed_set, vec![FrontEntry { minima: NO_STEP }]);
+    let mut fronts: HashMap<u64, Vec<Minima>> = HashMap::new();
+    fronts.insert(fixed_set, vec![NO_STEP]);
     let mut memo = fixed_steps(&fixed);
     let mut layer: Vec<u64> = vec![fixed_set];
     for done in fixed.len()..n {
@@ -223,30 +253,36 @@ pub fn subsets_until(evaluator: &Evaluator, deadline: Option<std::time::Instant>
                 Vec::new()
             });
             for src in &sources {
-                insert_pareto(front, with_step(src.minima, &e));
+                insert_pareto_minima(front, with_step(*src, &e));
             }
         }
         next.sort_unstable();
+        if fronts.len() > SUBSET_LATTICE_LIMIT {
+            return Err(format!(
+                "the feasible-subset lattice holds more than {SUBSET_LATTICE_LIMIT} sets after {} of {n} layers: use --search best-first",
+                done + 1
+            ));
+        }
         layer = next;
     }
     let evaluations = memo.len() - fixed.len();
     let Some(final_front) = fronts.get(&full) else {
-        return Ok(SearchResult { best: 0.0, optimal: Vec::new(), optimal_count: 0, evaluations, memo });
+        return Ok(SearchResult { best: 0.0, optimal: Vec::new(), optimal_count: 0, optimal_count_exact: true, evaluations, sets_expanded: fronts.len(), memo });
     };
-    let best = final_front.iter().map(|e| product(&e.minima)).fold(0.0, f64::max);
-    let mut paths = OptimalPaths { n, full, memo: &memo, best, completions: HashMap::new() };
+    let best = final_front.iter().map(product).fold(0.0, f64::max);
+    let mut paths = OptimalPaths::new(n, full, &memo, best);
     let optimal_count = paths.count(0, NO_STEP);
     let optimal = paths.list(evaluator.options.max_orders.max(1));
-    Ok(SearchResult { best, optimal, optimal_count, evaluations, memo })
+    Ok(SearchResult { best, optimal, optimal_count, optimal_count_exact: true, evaluations, sets_expanded: fronts.len(), memo })
 }
 
 /// Running minima (S, G, A) of an order's prefix.
-type Minima = (f64, f64, f64);
+pub(super) type Minima = (f64, f64, f64);
 
 /// The minima before the first step.
-const NO_STEP: Minima = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+pub(super) const NO_STEP: Minima = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
 
-fn product(m: &Minima) -> f64 {
+pub(super) fn product(m: &Minima) -> f64 {
     m.0 * m.1 * m.2
 }
 
@@ -256,7 +292,7 @@ fn product(m: &Minima) -> f64 {
 /// already below `best` is cut (minima only fall). The fronts cannot tell the
 /// ties themselves: a triple dominated at some set can become equal to its
 /// dominator after a later step lowers both minima.
-struct OptimalPaths<'a> {
+pub(super) struct OptimalPaths<'a> {
     n: usize,
     full: u64,
     memo: &'a Memo,
@@ -266,7 +302,12 @@ struct OptimalPaths<'a> {
     completions: HashMap<(u64, [u64; 3]), u128>,
 }
 
-impl OptimalPaths<'_> {
+impl<'a> OptimalPaths<'a> {
+    /// The optimal orders among the evaluations of `memo` for `n` parts.
+    pub(super) fn new(n: usize, full: u64, memo: &'a Memo, best: f64) -> OptimalPaths<'a> {
+        OptimalPaths { n, full, memo, best, completions: HashMap::new() }
+    }
+
     /// The minima after placing `j` onto `placed`, unless j is placed, its step
     /// infeasible, or the running product already below the optimum.
     fn step(&self, placed: u64, minima: Minima, j: usize) -> Option<Minima> {
@@ -281,7 +322,7 @@ impl OptimalPaths<'_> {
 
     /// How many orders extending the state (placed, minima) score the optimum
     /// (saturating; 20! fits easily in u128).
-    fn count(&mut self, placed: u64, minima: Minima) -> u128 {
+    pub(super) fn count(&mut self, placed: u64, minima: Minima) -> u128 {
         if placed == self.full {
             return u128::from(self.best > 0.0 && ties(product(&minima), self.best));
         }
@@ -302,7 +343,7 @@ impl OptimalPaths<'_> {
     /// The first `max` optimal orders in lexicographic order: a depth-first
     /// walk entering only states with an optimal completion, so each listed
     /// order costs at most n * n steps, however many prefixes lead nowhere.
-    fn list(&mut self, max: usize) -> Vec<Vec<usize>> {
+    pub(super) fn list(&mut self, max: usize) -> Vec<Vec<usize>> {
         let mut out = Vec::new();
         if self.count(0, NO_STEP) > 0 {
             self.walk(0, NO_STEP, &mut Vec::new(), &mut out, max);
@@ -330,11 +371,14 @@ impl OptimalPaths<'_> {
     }
 }
 
-fn insert_pareto(front: &mut Vec<FrontEntry>, m: (f64, f64, f64)) {
-    let dominates = |a: &(f64, f64, f64), b: &(f64, f64, f64)| a.0 >= b.0 && a.1 >= b.1 && a.2 >= b.2;
-    if front.iter().any(|e| dominates(&e.minima, &m)) {
-        return;
+/// Adds `m` to a Pareto front of minima unless an entry dominates it (or
+/// equals it), removing the entries it dominates; true when added.
+pub(super) fn insert_pareto_minima(front: &mut Vec<Minima>, m: Minima) -> bool {
+    let dominates = |a: &Minima, b: &Minima| a.0 >= b.0 && a.1 >= b.1 && a.2 >= b.2;
+    if front.iter().any(|e| dominates(e, &m)) {
+        return false;
     }
-    front.retain(|e| !dominates(&m, &e.minima));
-    front.push(FrontEntry { minima: m });
+    front.retain(|e| !dominates(&m, e));
+    front.push(m);
+    true
 }
