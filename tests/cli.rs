@@ -175,3 +175,20 @@ fn more_parts_than_the_sequence_planner_takes_is_bad_input_naming_the_scene() {
     let output = kumitate(&["plan", path, "--no-cache", "--quiet", "-o", dir.join("out").to_str().expect("utf-8 path")]);
     assert_bad_input(&output, "cubes65.toml", &["at most 64 parts"]);
 }
+
+#[test]
+fn a_reader_that_stops_early_ends_the_output_quietly() {
+    // `kumitate sequence ... | head -1`: the reader has gone before the table is written.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_kumitate"))
+        .args(["sequence", "scenes/soma5.toml", "--no-cache"])
+        .current_dir(manifest_dir())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run kumitate");
+    drop(child.stdout.take());
+    let output = child.wait_with_output().expect("wait for kumitate");
+    let stderr = text(&output.stderr);
+    assert!(!stderr.contains("panicked"), "no panic on a closed pipe: {stderr}");
+    assert_eq!(output.status.code(), Some(0), "stderr: {stderr}");
+}
