@@ -5,6 +5,7 @@
 #include <mujoco/mujoco.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <csetjmp>
 #include <cstdio>
@@ -82,7 +83,8 @@ thread_local std::string injected_message;
 // The names of the guarded regions, for inject_mujoco_error.
 const char* const kSites[] = {"in-memory model file", "simulation_new", "step", "joint_positions",
                               "body_pose", "body_contacts", "body_wrench", "set_joint_positions", "compensate",
-                              "renderer_init", "render", "mujoco_body_poses"};
+                              "sleep", "wake", "asleep", "renderer_init", "render", "mujoco_body_poses",
+                              "bare_step_loop"};
 
 [[noreturn]] void on_mujoco_error(const char* message) {
   ErrorTrap& t = trap;
@@ -375,7 +377,12 @@ rust::Vec<double> mujoco_body_poses(rust::Str model_text, rust::Str file_name, r
 }
 
 Simulation::Simulation(void* model, void* data)
-    : model_(model), data_(data), id_(next_simulation_id.fetch_add(1, std::memory_order_relaxed)) {}
+    : model_(model), data_(data), id_(next_simulation_id.fetch_add(1, std::memory_order_relaxed)) {
+  const mjModel* const m = static_cast<mjModel*>(model_);
+  sleeping_.assign(static_cast<std::size_t>(m->nbody), 0);
+  awake_contype_.assign(m->geom_contype, m->geom_contype + m->ngeom);
+  awake_conaffinity_.assign(m->geom_conaffinity, m->geom_conaffinity + m->ngeom);
+}
 
 Simulation::~Simulation() {
   DataDeleter()(static_cast<mjData*>(data_));
@@ -412,6 +419,22 @@ void Simulation::compensate(rust::Slice<const rust::String> joints) {
   compensated_dofs_ = std::move(dofs);
 }
 
+namespace {
+
+// Wakes sleeping body `b`: its geoms' own masks back, no more feed forward.
+// Plain C data only: called inside guarded regions.
+void wake_body(const mjModel* m, mjData* d, int b, char* sleeping, const int* contype, const int* conaffinity) {
+  sleeping[b] = 0;
+  const int g0 = m->body_geomadr[b];
+  for (int g = g0; g0 >= 0 && g < g0 + m->body_geomnum[b]; ++g) {
+    m->geom_contype[g] = contype[g];
+    m->geom_conaffinity[g] = conaffinity[g];
+  }
+  for (int v = m->body_dofadr[b]; v >= 0 && v < m->body_dofadr[b] + m->body_dofnum[b]; ++v) d->qfrc_applied[v] = 0.0;
+}
+
+}  // namespace
+
 void Simulation::step(rust::Slice<const double> ctrl, size_t steps, bool gravity_compensation) {
   const mjModel* const m = static_cast<mjModel*>(model_);
   mjData* const d = static_cast<mjData*>(data_);
@@ -419,18 +442,98 @@ void Simulation::step(rust::Slice<const double> ctrl, size_t steps, bool gravity
   const double* const c = ctrl.data();
   const int* const dofs = compensated_dofs_.data();
   const std::size_t ndofs = compensated_dofs_.size();
+  char* const sleeping = sleeping_.data();
+  const int* const contype = awake_contype_.data();
+  const int* const conaffinity = awake_conaffinity_.data();
   change("step", [&] {
     for (int i = 0; i < m->nu; ++i) d->ctrl[i] = c[i];
     for (size_t k = 0; k < steps; ++k) {
       // The bias forces of the state the last step started from: one step
-      // (2 ms) old, which costs no extra mj_forward.
+      // (2.5 ms) old, which costs no extra mj_forward. A sleeping body has
+      // not moved since, so its own are exact and it stays where it is.
       if (gravity_compensation)
         for (std::size_t j = 0; j < ndofs; ++j) d->qfrc_applied[dofs[j]] = d->qfrc_bias[dofs[j]];
+      for (int b = 0; b < m->nbody; ++b)
+        if (sleeping[b])
+          for (int v = m->body_dofadr[b]; v < m->body_dofadr[b] + m->body_dofnum[b]; ++v) d->qfrc_applied[v] = d->qfrc_bias[v];
       mj_step(m, d);
+      ++steps_;
+      solver_iterations_ += static_cast<std::uint64_t>(d->solver_iter);
+      contacts_ += static_cast<std::uint64_t>(d->ncon);
+      rows_ += static_cast<std::uint64_t>(d->nefc);
+      // Something touched a sleeping body: it takes part from the next step on.
+      for (int i = 0; i < d->ncon; ++i)
+        for (int g : {d->contact[i].geom1, d->contact[i].geom2})
+          if (sleeping[m->geom_bodyid[g]]) wake_body(m, d, m->geom_bodyid[g], sleeping, contype, conaffinity);
     }
   });
   for (int i = 0; i < m->nq; ++i)
     if (!std::isfinite(d->qpos[i])) throw std::runtime_error("the simulation diverged (non-finite state)");
+}
+
+namespace {
+
+// The id of the body named `name` (looked up in the guarded region `site`); throws when there is none.
+int body_id(const char* site, const mjModel* m, rust::Str name) {
+  const std::vector<std::string> names{std::string(name.data(), name.size())};
+  const int id = lookup(site, m, mjOBJ_BODY, names)[0];
+  if (id < 0) throw std::invalid_argument("no body " + names[0]);
+  return id;
+}
+
+}  // namespace
+
+void Simulation::sleep(rust::Slice<const rust::String> bodies, int contype, int conaffinity) {
+  const mjModel* const m = static_cast<mjModel*>(model_);
+  mjData* const d = static_cast<mjData*>(data_);
+  check_usable();
+  const std::vector<std::string> names = to_strings(bodies);
+  const std::vector<int> ids = lookup("sleep", m, mjOBJ_BODY, names);
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    if (ids[k] < 0) throw std::invalid_argument("no body " + names[k]);
+    const int b = ids[k];
+    if (m->body_jntnum[b] != 1 || m->jnt_type[m->body_jntadr[b]] != mjJNT_FREE)
+      throw std::invalid_argument("body " + names[k] + " has no free joint: it cannot sleep");
+  }
+  const int* const id = ids.data();
+  const std::size_t n = ids.size();
+  char* const sleeping = sleeping_.data();
+  change("sleep", [&] {
+    for (std::size_t k = 0; k < n; ++k) {
+      const int b = id[k];
+      sleeping[b] = 1;
+      const int g0 = m->body_geomadr[b];
+      for (int g = g0; g0 >= 0 && g < g0 + m->body_geomnum[b]; ++g) {
+        m->geom_contype[g] = contype;
+        m->geom_conaffinity[g] = conaffinity;
+      }
+      for (int v = m->body_dofadr[b]; v < m->body_dofadr[b] + m->body_dofnum[b]; ++v) d->qvel[v] = 0.0;
+    }
+    // The bias forces (fed forward from the next step) of the bodies at rest.
+    mj_forward(m, d);
+  });
+}
+
+void Simulation::wake(rust::Str body) {
+  const mjModel* const m = static_cast<mjModel*>(model_);
+  mjData* const d = static_cast<mjData*>(data_);
+  check_usable();
+  const int b = body_id("wake", m, body);
+  char* const sleeping = sleeping_.data();
+  const int* const contype = awake_contype_.data();
+  const int* const conaffinity = awake_conaffinity_.data();
+  change("wake", [&] {
+    if (sleeping[b]) wake_body(m, d, b, sleeping, contype, conaffinity);
+  });
+}
+
+bool Simulation::asleep(rust::Str body) const {
+  check_usable();
+  return sleeping_[static_cast<std::size_t>(body_id("asleep", static_cast<mjModel*>(model_), body))] != 0;
+}
+
+SolverStatistics Simulation::statistics() const {
+  return SolverStatistics{steps_, solver_iterations_, contacts_, rows_};
 }
 
 int Simulation::instabilities() const {
@@ -610,6 +713,32 @@ std::unique_ptr<Simulation> simulation_new(rust::Str mjcf) {
   model.release();
   data.release();
   return sim;
+}
+
+BareLoop bare_step_loop(rust::Str mjcf, double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0.0 || seconds > 1e6)
+    throw std::invalid_argument("the simulated time must be between 0 and 1e6 s");
+  std::unique_ptr<mjModel, ModelDeleter> model(load_model("scene.xml", mjcf));
+  const mjModel* const m = model.get();
+  mjData* d = nullptr;
+  std::uint64_t steps = 0;
+  double simulated = 0.0;
+  std::chrono::steady_clock::time_point started, finished;
+  const bool ok = trapped("bare_step_loop", [&] {
+    d = mj_makeData(m);
+    if (d == nullptr) return;
+    started = std::chrono::steady_clock::now();
+    while (d->time < seconds) {
+      mj_step(m, d);
+      ++steps;
+    }
+    finished = std::chrono::steady_clock::now();
+    simulated = d->time;
+  });
+  std::unique_ptr<mjData, DataDeleter> data(d);
+  if (!ok) throw_mujoco_error("bare_step_loop");
+  if (!data) throw std::runtime_error("MuJoCo could not allocate the model's data");
+  return BareLoop{steps, simulated, std::chrono::duration<double>(finished - started).count()};
 }
 
 std::unique_ptr<Renderer> renderer_new() { return std::make_unique<Renderer>(); }

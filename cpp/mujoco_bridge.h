@@ -21,6 +21,8 @@ namespace kumitate {
 // Shared with Rust (defined by the cxx bridge in src/sim/ffi.rs).
 struct EglProbe;
 struct BodyForce;
+struct SolverStatistics;
+struct BareLoop;
 
 // mj_version() as "major.minor.patch" (MuJoCo encodes 2.2.2 as 222).
 rust::String mujoco_version();
@@ -41,6 +43,11 @@ void inject_mujoco_error(rust::Str site, rust::Str message);
 // quaternion (x y z qw qx qy qz).
 rust::Vec<double> mujoco_body_poses(rust::Str model_text, rust::Str file_name, rust::Slice<const rust::String> joints,
                                     rust::Slice<const double> qpos, rust::Slice<const rust::String> bodies);
+
+// The benchmark's reference: loads model text, then calls mj_step with zero
+// controls, and nothing else, until `seconds` of simulated time have passed;
+// the wall time covers the loop only (not the loading).
+BareLoop bare_step_loop(rust::Str mjcf, double seconds);
 
 // A MuJoCo model and its data, owned; freed on destruction.
 class Simulation {
@@ -69,6 +76,20 @@ class Simulation {
   void set_joint_positions(rust::Slice<const rust::String> joints, rust::Slice<const double> values);
   // Marks the joints whose dofs get gravity compensation.
   void compensate(rust::Slice<const rust::String> joints);
+  // Puts the named bodies (each the child of a free joint, at rest) to sleep:
+  // their geoms get the collision masks given (which must leave out what
+  // they rest on), their velocity is zeroed and their bias forces are fed
+  // forward at every step, so that they stay exactly where they are. A
+  // sleeping body wakes (its own masks back, no more feed forward) when
+  // `wake` names it or when a step ends with a contact on it. Throws on an
+  // unknown body or one without a free joint.
+  void sleep(rust::Slice<const rust::String> bodies, int contype, int conaffinity);
+  // Wakes a sleeping body (nothing for an awake one). Throws on an unknown body.
+  void wake(rust::Str body);
+  // Whether a body sleeps now. Throws on an unknown body.
+  bool asleep(rust::Str body) const;
+  // Sums over every step so far: solver iterations, contacts, constraint rows.
+  SolverStatistics statistics() const;
   double time() const;
   // How often MuJoCo found a bad (non-finite or huge) position, velocity or
   // acceleration and reset the state, or ran out of room for contacts or
@@ -96,6 +117,15 @@ class Simulation {
   // Why the state is undefined (empty while it is fine).
   std::string broken_;
   std::vector<int> compensated_dofs_;
+  // Per body: sleeping (1) or not (0). Per geom: its masks while awake.
+  std::vector<char> sleeping_;
+  std::vector<int> awake_contype_;
+  std::vector<int> awake_conaffinity_;
+  // Sums of what every step so far reported (see statistics()).
+  std::uint64_t steps_ = 0;
+  std::uint64_t solver_iterations_ = 0;
+  std::uint64_t contacts_ = 0;
+  std::uint64_t rows_ = 0;
 };
 
 // Offscreen renderer: a surfaceless EGL context (Mesa llvmpipe, no GPU) and

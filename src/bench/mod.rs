@@ -18,6 +18,7 @@ pub mod large;
 pub mod motion;
 pub mod ompl_log;
 pub mod record;
+pub mod simulation;
 
 pub use ompl_log::OmplExperiment;
 pub use record::{Problem, RunRecord, RunStatus};
@@ -187,6 +188,7 @@ pub fn run(scenes: &Path) -> Result<BenchReport> {
     let (figure, run) = large::large_mesh()?;
     out.push(figure, vec![run]);
     let experiment = motion::run(scenes, &mut out)?;
+    simulation::run(scenes, &mut out)?;
     Ok(BenchReport::new(out, experiment))
 }
 

@@ -113,7 +113,7 @@ mod tests {
 
     #[test]
     fn a_failed_verification_says_which_step_failed_and_why() {
-        let report = SimulationReport { engine: "mujoco".into(), grasp_model: "friction", steps: vec![verdict("base", true), verdict("peg", false)], success: false, simulated_s: 1.0, wall_ms: 1.0, unstable_at_s: None, real_time_factor: 1.0 };
+        let report = SimulationReport { engine: "mujoco".into(), grasp_model: "friction", steps: vec![verdict("base", true), verdict("peg", false)], success: false, simulated_s: 1.0, wall_ms: 1.0, unstable_at_s: None, real_time_factor: 1.0, solver: Default::default() };
         assert_eq!(verification_failures(&report), ["peg: 3.95 mm and 0.50 deg from its goal, moved after release, disturbed base"]);
         let unstable = SimulationReport { unstable_at_s: Some(2.5), steps: vec![], ..report };
         assert_eq!(verification_failures(&unstable), ["the simulation became unstable at 2.50 s"]);
@@ -124,7 +124,7 @@ mod tests {
         let missing = |with: &str, gap_mm: f64| crate::sim::seated::MissingContact { with: with.into(), normal: [0.0, 0.0, 1.0], gap_mm };
         let mut peg = verdict("peg", false);
         peg.missing_contacts = vec![missing("base", 943.5), missing("table", 1.52), missing("base", 935.16), missing("base", 953.64)];
-        let report = SimulationReport { engine: "mujoco".into(), grasp_model: "friction", steps: vec![peg], success: false, simulated_s: 1.0, wall_ms: 1.0, unstable_at_s: None, real_time_factor: 1.0 };
+        let report = SimulationReport { engine: "mujoco".into(), grasp_model: "friction", steps: vec![peg], success: false, simulated_s: 1.0, wall_ms: 1.0, unstable_at_s: None, real_time_factor: 1.0, solver: Default::default() };
         let why = &verification_failures(&report)[0];
         assert!(why.ends_with("off 3 of its contacts with base (by 935.16 to 953.64 mm), 1.52 mm off its contact with table"), "{why}");
     }

@@ -82,6 +82,9 @@ pub struct SimulationReport {
     /// fields the document is byte-identical for the same inputs and seed.
     #[serde(skip)]
     pub real_time_factor: f64,
+    /// What MuJoCo's solver did per step (not written to plan.json either).
+    #[serde(skip)]
+    pub solver: super::SolverStatistics,
 }
 
 fn pose_error(a: &Pose, b: &Pose) -> (f64, f64) {
@@ -597,6 +600,7 @@ impl<'a> Execution<'a> {
             wall_ms: wall * 1e3,
             unstable_at_s: self.unstable_at_s,
             real_time_factor: if wall > 0.0 { simulated / wall } else { 0.0 },
+            solver: self.sim.statistics(),
         }
     }
 }

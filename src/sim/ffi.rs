@@ -24,6 +24,26 @@ mod bridge {
         force: f64,
     }
 
+    /// Sums over the steps of a simulation so far.
+    struct SolverStatistics {
+        steps: u64,
+        /// Solver iterations (mjData.solver_iter of each step).
+        iterations: u64,
+        /// Contacts (mjData.ncon of each step).
+        contacts: u64,
+        /// Constraint rows (mjData.nefc of each step).
+        rows: u64,
+    }
+
+    /// What `bare_step_loop` did.
+    struct BareLoop {
+        steps: u64,
+        /// Simulated time at the end, s.
+        simulated_s: f64,
+        /// Wall time of the loop, s.
+        wall_s: f64,
+    }
+
     // SAFETY: the declarations below match cpp/mujoco_bridge.h one for one
     // (cxx checks the signatures when it compiles the generated C++). None of
     // the functions keeps a reference to its arguments past the call; the
@@ -56,6 +76,12 @@ mod bridge {
         fn body_wrench(self: &Simulation, body: &str, excluded: &[String]) -> Result<Vec<f64>>;
         fn set_joint_positions(self: Pin<&mut Simulation>, joints: &[String], values: &[f64]) -> Result<()>;
         fn compensate(self: Pin<&mut Simulation>, joints: &[String]) -> Result<()>;
+        fn sleep(self: Pin<&mut Simulation>, bodies: &[String], contype: i32, conaffinity: i32) -> Result<()>;
+        fn wake(self: Pin<&mut Simulation>, body: &str) -> Result<()>;
+        fn asleep(self: &Simulation, body: &str) -> Result<bool>;
+        fn statistics(self: &Simulation) -> SolverStatistics;
+        /// Loads MJCF text and runs bare mj_step calls until `seconds` are simulated.
+        fn bare_step_loop(mjcf: &str, seconds: f64) -> Result<BareLoop>;
         fn time(self: &Simulation) -> f64;
         fn instabilities(self: &Simulation) -> i32;
         fn actuator_count(self: &Simulation) -> usize;
@@ -70,4 +96,4 @@ mod bridge {
     }
 }
 
-pub(crate) use bridge::{egl_offscreen_probe, inject_mujoco_error, mujoco_body_poses, mujoco_version, renderer_new, simulation_new, Renderer, Simulation};
+pub(crate) use bridge::{bare_step_loop, egl_offscreen_probe, inject_mujoco_error, mujoco_body_poses, mujoco_version, renderer_new, simulation_new, Renderer, Simulation};

@@ -22,6 +22,23 @@ pub const FINGER_KP: f64 = 3000.0;
 /// Finger force limit, N.
 pub const FINGER_FORCE: f64 = 20.0;
 
+/// Collision bits (MuJoCo's contype and conaffinity: two geoms collide when
+/// the contype of either shares a bit with the conaffinity of the other).
+/// The table top touches parts only.
+pub const TABLE_BIT: i32 = 1;
+/// Parts (awake) touch the table, the robot and each other.
+pub const PART_BIT: i32 = 2;
+/// Robot geoms touch parts only: never the table or each other (the planner
+/// keeps the arms off the table, and a link touching another link of the
+/// same tree is a joint, not a contact).
+pub const ROBOT_BIT: i32 = 4;
+/// A sleeping part (waiting for its step, see `Simulation::sleep`) touches
+/// the robot and awake parts, either of which wakes it, but not the table it
+/// rests on or other sleeping parts.
+pub const ASLEEP_BIT: i32 = 8;
+/// contype and conaffinity of a sleeping part's geoms.
+pub const ASLEEP_MASKS: (i32, i32) = (ASLEEP_BIT, PART_BIT | ROBOT_BIT);
+
 /// The room MuJoCo gets for contacts and constraint rows (`<size nconmax njmax>`).
 struct ContactRoom {
     contacts: usize,
@@ -124,9 +141,9 @@ fn link_geoms(robot: &Robot, link: usize, pad: &str, assets: &mut String, out: &
     // patch (MuJoCo takes the larger coefficient of the two geoms in contact).
     let is_finger = m.joints.iter().any(|j| j.child == link && robot.grippers.values().flatten().any(|f| f == &j.name));
     let class = if is_finger {
-        r#"contype="2" conaffinity="0" priority="1" friction="1 0.02 0.0001" solref="0.005 1" rgba="0.3 0.3 0.3 1""#
+        format!(r#"contype="{ROBOT_BIT}" conaffinity="0" priority="1" friction="1 0.02 0.0001" solref="0.005 1" rgba="0.3 0.3 0.3 1""#)
     } else {
-        r#"contype="2" conaffinity="0" rgba="0.8 0.8 0.85 1""#
+        format!(r#"contype="{ROBOT_BIT}" conaffinity="0" rgba="0.8 0.8 0.85 1""#)
     };
     for (k, (pose, shape)) in l.shapes.iter().enumerate() {
         if let Some(b) = shape.as_shape::<Cuboid>() {
@@ -184,7 +201,7 @@ fn part_xml(p: &crate::scene::Part, assets: &mut String, body: &mut String) {
                 format!(r#"type="mesh" mesh="{name}""#)
             }
         };
-        let _ = writeln!(body, r#"      <geom name="{name}" {shape} contype="1" conaffinity="3" rgba="{rgba}"/>"#);
+        let _ = writeln!(body, r#"      <geom name="{name}" {shape} contype="{PART_BIT}" conaffinity="{}" rgba="{rgba}"/>"#, TABLE_BIT | PART_BIT | ROBOT_BIT);
     }
     let _ = writeln!(body, "    </body>");
 }
@@ -237,7 +254,7 @@ fn document(scene: &Scene, robot: &Robot, q0: &[f64], assets: &str, body: &str) 
     <geom name="floor" type="plane" pos="0 0 {floor}" size="3 3 0.1" rgba="0.9 0.9 0.9 1" contype="0" conaffinity="0"/>
     <!-- The table top as a plane (its collision is unbounded, its picture the table's size):
          plane-convex contacts are exact and much cheaper than box-mesh ones. -->
-    <geom name="table" type="plane" pos="{tx} {ty} {tz}" size="{hx} {hy} 0.1" rgba="0.75 0.6 0.45 1" contype="1" conaffinity="1"/>
+    <geom name="table" type="plane" pos="{tx} {ty} {tz}" size="{hx} {hy} 0.1" rgba="0.75 0.6 0.45 1" contype="{TABLE_BIT}" conaffinity="0"/>
     <geom name="table_body" type="box" pos="{tx} {ty} {tb}" size="{hx} {hy} 0.025" rgba="0.7 0.55 0.4 1" contype="0" conaffinity="0"/>
 {body}  </worldbody>
   <equality>

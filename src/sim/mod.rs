@@ -70,7 +70,8 @@ pub mod testing {
     /// MuJoCo error. One-shot and per thread. The sites are the bridge's entry
     /// points: "simulation_new", "step", "set_joint_positions",
     /// "joint_positions", "body_pose", "body_contacts", "body_wrench",
-    /// "compensate", "renderer_init", "render", "mujoco_body_poses", and
+    /// "compensate", "sleep", "wake", "asleep", "renderer_init", "render",
+    /// "mujoco_body_poses", "bare_step_loop", and
     /// "in-memory model file" (the loading of any model text). An unknown
     /// site is an error.
     pub fn inject_mujoco_error(site: &str, message: &str) -> crate::Result<()> {
@@ -94,6 +95,34 @@ impl Simulation {
             return Err(crate::Error::Native { library: "mujoco", reason: format!("{} finite controls expected", self.inner.actuator_count()) });
         }
         self.inner.pin_mut().step(ctrl, steps, gravity_compensation).map_err(native)
+    }
+
+    /// Puts free bodies at rest to sleep: until [`Simulation::wake`] names
+    /// them or a contact touches them, their geoms collide as the masks
+    /// `contype` and `conaffinity` say (MuJoCo's bitmasks: leave out what the
+    /// bodies rest on), their velocity is zero and their gravity is balanced,
+    /// so they stay exactly where they are at no cost to the solver. A body
+    /// without a free joint, or an unknown one, is an error.
+    pub fn sleep(&mut self, bodies: &[String], contype: i32, conaffinity: i32) -> crate::Result<()> {
+        self.inner.pin_mut().sleep(bodies, contype, conaffinity).map_err(native)
+    }
+
+    /// Wakes a sleeping body (an awake one stays awake): it collides with
+    /// its own masks and moves again from the next step on.
+    pub fn wake(&mut self, body: &str) -> crate::Result<()> {
+        self.inner.pin_mut().wake(body).map_err(native)
+    }
+
+    /// Whether `body` sleeps now (an unknown body is an error).
+    pub fn asleep(&self, body: &str) -> crate::Result<bool> {
+        self.inner.asleep(body).map_err(native)
+    }
+
+    /// What the solver has done over every step so far.
+    pub fn statistics(&self) -> SolverStatistics {
+        let s = self.inner.statistics();
+        let per_step = |sum: u64| if s.steps > 0 { sum as f64 / s.steps as f64 } else { 0.0 };
+        SolverStatistics { steps: s.steps, iterations: per_step(s.iterations), contacts: per_step(s.contacts), rows: per_step(s.rows) }
     }
 
     /// Feeds the bias forces of these joints forward at every step.
@@ -147,6 +176,38 @@ impl Simulation {
     pub fn time(&self) -> f64 {
         self.inner.time()
     }
+}
+
+/// What MuJoCo's solver did, per physics step on average.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct SolverStatistics {
+    /// Physics steps taken.
+    pub steps: u64,
+    /// Solver iterations per step.
+    pub iterations: f64,
+    /// Contacts per step.
+    pub contacts: f64,
+    /// Constraint rows per step (contacts, equalities, limits).
+    pub rows: f64,
+}
+
+/// What [`bare_step_loop`] measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BareLoop {
+    /// Physics steps taken.
+    pub steps: u64,
+    /// Simulated time at the end, s.
+    pub simulated_s: f64,
+    /// Wall time of the loop alone (not the loading), s.
+    pub wall_s: f64,
+}
+
+/// The reference of the simulation benchmark: loads `mjcf` and calls
+/// mj_step with zero controls, and nothing else, until `seconds` (s) are
+/// simulated, as a few lines of C would.
+pub fn bare_step_loop(mjcf: &str, seconds: f64) -> crate::Result<BareLoop> {
+    let b = ffi::bare_step_loop(mjcf, seconds).map_err(native)?;
+    Ok(BareLoop { steps: b.steps, simulated_s: b.simulated_s, wall_s: b.wall_s })
 }
 
 /// A force and a torque on a body, world frame.
