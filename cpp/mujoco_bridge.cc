@@ -445,6 +445,7 @@ void Simulation::step(rust::Slice<const double> ctrl, size_t steps, bool gravity
   char* const sleeping = sleeping_.data();
   const int* const contype = awake_contype_.data();
   const int* const conaffinity = awake_conaffinity_.data();
+  const auto started = std::chrono::steady_clock::now();
   change("step", [&] {
     for (int i = 0; i < m->nu; ++i) d->ctrl[i] = c[i];
     for (size_t k = 0; k < steps; ++k) {
@@ -459,6 +460,7 @@ void Simulation::step(rust::Slice<const double> ctrl, size_t steps, bool gravity
       mj_step(m, d);
       ++steps_;
       solver_iterations_ += static_cast<std::uint64_t>(d->solver_iter);
+      if (d->solver_iter >= m->opt.iterations) ++capped_;
       contacts_ += static_cast<std::uint64_t>(d->ncon);
       rows_ += static_cast<std::uint64_t>(d->nefc);
       // Something touched a sleeping body: it takes part from the next step on.
@@ -467,6 +469,7 @@ void Simulation::step(rust::Slice<const double> ctrl, size_t steps, bool gravity
           if (sleeping[m->geom_bodyid[g]]) wake_body(m, d, m->geom_bodyid[g], sleeping, contype, conaffinity);
     }
   });
+  stepping_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   for (int i = 0; i < m->nq; ++i)
     if (!std::isfinite(d->qpos[i])) throw std::runtime_error("the simulation diverged (non-finite state)");
 }
@@ -533,7 +536,7 @@ bool Simulation::asleep(rust::Str body) const {
 }
 
 SolverStatistics Simulation::statistics() const {
-  return SolverStatistics{steps_, solver_iterations_, contacts_, rows_};
+  return SolverStatistics{steps_, solver_iterations_, capped_, contacts_, rows_, stepping_s_};
 }
 
 int Simulation::instabilities() const {

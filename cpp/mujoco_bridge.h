@@ -88,7 +88,8 @@ class Simulation {
   void wake(rust::Str body);
   // Whether a body sleeps now. Throws on an unknown body.
   bool asleep(rust::Str body) const;
-  // Sums over every step so far: solver iterations, contacts, constraint rows.
+  // Sums over every step so far: solver iterations, steps that used every
+  // iteration allowed, contacts, constraint rows; and the wall time in step().
   SolverStatistics statistics() const;
   double time() const;
   // How often MuJoCo found a bad (non-finite or huge) position, velocity or
@@ -124,8 +125,11 @@ class Simulation {
   // Sums of what every step so far reported (see statistics()).
   std::uint64_t steps_ = 0;
   std::uint64_t solver_iterations_ = 0;
+  std::uint64_t capped_ = 0;
   std::uint64_t contacts_ = 0;
   std::uint64_t rows_ = 0;
+  // Wall time spent in step(), s.
+  double stepping_s_ = 0.0;
 };
 
 // Offscreen renderer: a surfaceless EGL context (Mesa llvmpipe, no GPU) and

@@ -119,6 +119,10 @@ fn mujoco_errors_while_reading_the_state_are_errs() {
     injected("body_wrench", || sim.body_wrench("box", &[]));
     injected("joint_positions", || sim.joint_positions(&["z".to_string()]));
     injected("compensate", || sim.compensate(&["z".to_string()]));
+    injected("sleep", || sim.sleep(&["box".to_string()], 0, 0));
+    injected("wake", || sim.wake("box"));
+    injected("asleep", || sim.asleep("box"));
+    injected("bare_step_loop", || kumitate::sim::bare_step_loop(&falling_box(None), 0.1));
     // These regions change nothing: the simulation still works, and the box
     // rests on the plane (world).
     assert!(sim.body_pose("box").is_ok());

@@ -299,10 +299,10 @@ fn the_schedule_hands_out_each_samples_moments_as_a_scan_of_every_step_finds_the
     let samples = 300;
     let marks: Vec<Marks> = (0..40)
         .map(|_| {
-            let mut t = [0; 9].map(|_| pick(samples));
+            let mut t = [0; 10].map(|_| pick(samples));
             t.sort();
             let side = [None, Some(0), Some(1)][pick(3)];
-            Marks { side, held: (t[0], t[5]), transfer: (t[1], t[2]), insert: (t[3], t[4]), retreat: (t[6], t[7]), settled: t[8] }
+            Marks { side, wake: t[0], held: (t[1], t[6]), transfer: (t[2], t[3]), insert: (t[4], t[5]), retreat: (t[7], t[8]), settled: t[9] }
         })
         .collect();
     let mut schedule = Schedule::new(&marks);
@@ -313,6 +313,7 @@ fn the_schedule_hands_out_each_samples_moments_as_a_scan_of_every_step_finds_the
         for (s, m) in marks.iter().enumerate() {
             let has = |moment: Moment| now.iter().any(|e| e.step == s && e.moment == moment);
             let held = m.side.is_some() && m.held.0 < m.held.1;
+            assert_eq!(has(Moment::Wakes), m.wake == i, "step {s} at {i}");
             assert_eq!(has(Moment::HoldStarts), held && m.held.0 == i, "step {s} at {i}");
             assert_eq!(has(Moment::HoldEnds), held && m.held.1 == i, "step {s} at {i}");
             assert_eq!(has(Moment::TransferStarts), m.transfer.0 == i);

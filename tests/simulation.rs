@@ -49,6 +49,68 @@ fn the_contact_wrench_on_a_resting_box_is_its_weight_and_excluding_its_support_l
     assert_eq!(none.force.norm(), 0.0, "the floor is the world body");
 }
 
+/// A table plane (bit 1), a box resting on it (a part: bit 2, touching 1|2|4)
+/// and a box above it on a slide joint, held up by a position servo (the
+/// "robot": bit 4), as kumitate's MJCF assigns the collision bits.
+fn waiting_box() -> String {
+    format!(
+        r#"{HEADER}<worldbody><geom type="plane" size="1 1 0.1" contype="1" conaffinity="0"/>
+        <body name="box" pos="0 0 0.015"><freejoint/><geom type="box" size="0.02 0.03 0.015" density="700" contype="2" conaffinity="7"/></body>
+        <body name="pusher" pos="0 0 0.2"><joint name="z" type="slide" axis="0 0 1" damping="2"/><geom type="box" size="0.01 0.01 0.01" density="1000" contype="4" conaffinity="0"/></body>
+        <body name="fixed" pos="0.5 0 0.1"><geom type="box" size="0.01 0.01 0.01"/></body></worldbody>
+        <actuator><position joint="z" kp="200"/></actuator></mujoco>"#
+    )
+}
+
+#[test]
+fn a_sleeping_body_stays_exactly_put_off_its_support_and_wakes_when_touched() {
+    let mut sim = Simulation::from_mjcf(&waiting_box()).expect("model");
+    let start = sim.body_pose("box").expect("pose");
+    sim.sleep(&["box".to_string()], 8, 2 | 4).expect("sleep");
+    assert!(sim.asleep("box").expect("asleep"));
+    sim.step(&[0.0], 400, false).expect("step");
+    // No contact with the table, no fall, no drift: its gravity is balanced.
+    assert!(sim.body_contacts("box").expect("contacts").is_empty());
+    let still = sim.body_pose("box").expect("pose");
+    assert!((still.translation.vector - start.translation.vector).norm() < 1e-12 && still.rotation.angle_to(&start.rotation) < 1e-12, "{still:?}");
+    assert_eq!(sim.statistics().contacts, 0.0);
+    // The servo lowers the pusher onto it: the contact wakes it, and it rests
+    // on the table again with the pusher on top.
+    sim.step(&[-0.17], 800, false).expect("step");
+    assert!(!sim.asleep("box").expect("asleep"));
+    let touching: Vec<String> = sim.body_contacts("box").expect("contacts").into_iter().map(|(b, _)| b).collect();
+    assert_eq!(touching, ["pusher", "world"]);
+    let pose = sim.body_pose("box").expect("pose");
+    assert!((pose.translation.vector.z - 0.015).abs() < 5e-4, "rests at {}", pose.translation.vector.z);
+}
+
+#[test]
+fn a_body_woken_by_name_settles_on_its_support_and_only_free_bodies_sleep() {
+    let mut sim = Simulation::from_mjcf(&waiting_box()).expect("model");
+    sim.sleep(&["box".to_string()], 8, 2 | 4).expect("sleep");
+    sim.step(&[0.0], 100, false).expect("step");
+    sim.wake("box").expect("wake");
+    sim.wake("box").expect("waking an awake body changes nothing");
+    sim.step(&[0.0], 400, false).expect("step");
+    assert!(!sim.asleep("box").expect("asleep"));
+    let touching: Vec<String> = sim.body_contacts("box").expect("contacts").into_iter().map(|(b, _)| b).collect();
+    assert_eq!(touching, ["world"]);
+    assert!((sim.body_pose("box").expect("pose").translation.vector.z - 0.015).abs() < 5e-4);
+    for body in ["pusher", "fixed", "nobody"] {
+        assert!(sim.sleep(&[body.to_string()], 8, 6).is_err(), "{body} cannot sleep");
+    }
+    assert!(sim.asleep("nobody").is_err() && sim.wake("nobody").is_err());
+}
+
+#[test]
+fn the_bare_step_loop_simulates_the_time_asked_for() {
+    let b = kumitate::sim::bare_step_loop(&waiting_box(), 0.5).expect("loop");
+    assert_eq!(b.steps, 250, "0.5 s of 2 ms steps");
+    assert!((b.simulated_s - 0.5).abs() < 1e-9 && b.wall_s >= 0.0);
+    assert!(kumitate::sim::bare_step_loop(&waiting_box(), f64::NAN).is_err());
+    assert!(kumitate::sim::bare_step_loop("<mujoco><nonsense/></mujoco>", 1.0).is_err());
+}
+
 #[test]
 fn a_position_controlled_joint_reaches_its_target() {
     let xml = format!(
@@ -112,6 +174,10 @@ fn the_soma3_plan_executes_and_every_step_verifies() {
         assert!(s.transfer_contacts.is_empty(), "{s:?}");
     }
     assert!(report.success);
+    // Newton converged at every step (a step cut short at the iteration
+    // limit leaves outcomes hanging on unrelated contacts).
+    assert_eq!(report.solver.capped, 0, "{:?}", report.solver);
+    assert!(report.solver.steps > 0 && report.solver.iterations >= 1.0, "{:?}", report.solver);
 }
 
 #[test]

@@ -66,6 +66,7 @@ fn switch_replay(scenes: &Path, dir: &Path, out: &mut Measured) -> Result<()> {
     let simulated = replays.first().map(|r| r.simulated_s).unwrap_or(0.0);
     let verified = replays.iter().all(|r| r.verified);
     let solver = replays.first().map(|r| r.solver).unwrap_or_default();
+    let stepping_s = median(replays.iter().map(|r| r.solver.stepping_s).collect());
     let mut runs = Vec::new();
     for (k, (r, b)) in replays.iter().zip(&loops).enumerate() {
         let (status, detail) = if r.verified { (RunStatus::ExactSolution, None) } else { (RunStatus::Error, Some("a step failed verification".to_string())) };
@@ -75,8 +76,10 @@ fn switch_replay(scenes: &Path, dir: &Path, out: &mut Measured) -> Result<()> {
                 .with("simulated_s", r.simulated_s)
                 .with("real_time_factor", r.simulated_s / r.wall_s)
                 .with("solver_iterations_per_step", r.solver.iterations)
+                .with("steps_at_the_iteration_limit", r.solver.capped as f64)
                 .with("contacts_per_step", r.solver.contacts)
-                .with("constraint_rows_per_step", r.solver.rows),
+                .with("constraint_rows_per_step", r.solver.rows)
+                .with("stepping_s", r.solver.stepping_s),
         );
         runs.push(
             RunRecord::new(BARE, "sim::bare_step_loop", Problem::in_scene("switch", k), None, RunStatus::ExactSolution, b.wall_s)
@@ -87,9 +90,10 @@ fn switch_replay(scenes: &Path, dir: &Path, out: &mut Measured) -> Result<()> {
     }
     let (bare_runs, simulate_runs): (Vec<RunRecord>, Vec<RunRecord>) = runs.into_iter().partition(|r| r.benchmark == BARE);
     let note = format!(
-        "median of {ROUNDS}: {simulated:.1} s simulated in {simulate_s:.2} s ({:.1}x real time; reading plan.json, the model, writing the verdict included), the bare loop in {bare_s:.2} s; verified: {verified}; per step {:.2} solver iterations, {:.1} contacts, {:.0} rows",
+        "median of {ROUNDS}: {simulated:.1} s simulated in {simulate_s:.2} s ({:.1}x real time; reading plan.json, the model, writing the verdict included), {stepping_s:.2} s of it stepping; the bare loop in {bare_s:.2} s; verified: {verified}; per step {:.2} solver iterations ({} steps at the limit), {:.1} contacts, {:.0} rows",
         simulated / simulate_s,
         solver.iterations,
+        solver.capped,
         solver.contacts,
         solver.rows
     );

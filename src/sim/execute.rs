@@ -7,7 +7,7 @@
 //! parts moved.
 
 use super::insertion::{corrected_end, joint_targets, Insertion, InsertionReport, Observation, Reference, Spans};
-use super::mjcf::{actuated_joints, part_body, write_mjcf, ARM_KP, ARM_KV};
+use super::mjcf::{actuated_joints, part_body, write_mjcf, ARM_KP, ARM_KV, ASLEEP_MASKS};
 use super::schedule::{Marks, Moment, Schedule};
 use super::seated::{contact_state, seat_tolerance, MissingContact};
 use super::Simulation;
@@ -26,6 +26,10 @@ const STEPS_PER_SAMPLE: usize = 4;
 /// enough that the position servo saturates at the finger force limit
 /// (FINGER_KP * SQUEEZE = 30 N > 20 N), so the grip force is the limit.
 pub const SQUEEZE: f64 = 0.010;
+/// How long before its grasp a waiting part wakes, s: time to settle on the
+/// table (soft contacts sink it about 0.02 mm in a few steps) and to land
+/// from a start pose whose inner boxes are a little above the table.
+pub const WAKE_LEAD: f64 = 1.0;
 /// A step succeeds when its part ends within these of its goal: m and radians.
 pub const POSITION_TOLERANCE: f64 = 0.002;
 /// Orientation tolerance, radians (2 degrees).
@@ -194,6 +198,7 @@ pub fn execute_timed(
         // The steps' moments at this sample, from the schedule: the work per
         // sample does not grow with the number of steps.
         let now = run.schedule.at(i);
+        run.wake(now.clone())?;
         run.hold(now.clone());
         run.insertion_sample(trajectory, i, now.clone())?;
         run.controls(trajectory, i, &mut ctrl);
@@ -281,6 +286,10 @@ impl<'a> Execution<'a> {
         let values: Vec<f64> = simulated.iter().map(|(_, v)| *v).collect();
         sim.set_joint_positions(&names, &values)?;
         sim.compensate(&names)?;
+        // Parts wait at their start poses asleep, off the solver, until
+        // shortly before their grasps or until something touches them.
+        let waiting: Vec<String> = scene.parts.iter().filter(|p| !p.fixed).map(|p| part_body(&p.name)).collect();
+        sim.sleep(&waiting, ASLEEP_MASKS.0, ASLEEP_MASKS.1)?;
         let dt = trajectory.times.get(1).copied().unwrap_or(0.01) - trajectory.times.first().copied().unwrap_or(0.0);
         // Sample indices, not times, so that a plan read back from plan.json
         // (times rounded) acts on exactly the same samples.
@@ -289,6 +298,7 @@ impl<'a> Execution<'a> {
             .iter()
             .map(|t| Marks {
                 side: SIDES.iter().position(|side| *side == t.arm),
+                wake: index_of((t.held.0 - WAKE_LEAD).max(0.0)),
                 transfer: (index_of(t.transfer.0), index_of(t.transfer.1)),
                 insert: (index_of(t.insert.0), index_of(t.insert.1)),
                 retreat: (index_of(t.retreat.0), index_of(t.retreat.1)),
@@ -465,6 +475,17 @@ impl<'a> Execution<'a> {
         Ok(())
     }
 
+    /// The parts that wake at sample `now`.
+    fn wake(&mut self, now: std::ops::Range<usize>) -> Result<()> {
+        for k in now {
+            let e = self.schedule.event(k);
+            if e.moment == Moment::Wakes {
+                self.sim.wake(&part_body(&self.scene.parts[self.timings[e.step].part].name))?;
+            }
+        }
+        Ok(())
+    }
+
     /// Which hands squeeze from sample `now` on: the holds starting and ending there.
     fn hold(&mut self, now: std::ops::Range<usize>) {
         for k in now {
@@ -493,7 +514,7 @@ impl<'a> Execution<'a> {
             let e = self.schedule.event(k);
             let s = e.step;
             match e.moment {
-                Moment::HoldStarts | Moment::HoldEnds | Moment::InsertStarts => {}
+                Moment::Wakes | Moment::HoldStarts | Moment::HoldEnds | Moment::InsertStarts => {}
                 Moment::TransferStarts => {
                     self.grip_start = Some(self.grip(s)?);
                     if self.marks[s].transfer.1 > i + 1 {

@@ -29,10 +29,14 @@ mod bridge {
         steps: u64,
         /// Solver iterations (mjData.solver_iter of each step).
         iterations: u64,
+        /// Steps whose solver used every iteration allowed (`<option iterations>`).
+        capped: u64,
         /// Contacts (mjData.ncon of each step).
         contacts: u64,
         /// Constraint rows (mjData.nefc of each step).
         rows: u64,
+        /// Wall time spent stepping (the step calls), s.
+        stepping_s: f64,
     }
 
     /// What `bare_step_loop` did.

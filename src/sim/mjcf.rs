@@ -237,8 +237,10 @@ fn document(scene: &Scene, robot: &Robot, q0: &[f64], assets: &str, body: &str) 
   <!-- Written by kumitate for MuJoCo 2.2.2: {desc} -->
   <compiler angle="radian" autolimits="true" inertiafromgeom="auto"/>
   <!-- jacobian="sparse": the free parts and the two arms are independent blocks of the mass matrix and
-       the constraint Jacobian; MuJoCo's default (dense below 60 dofs) spends most of a step on zeros. -->
-  <option timestep="0.0025" cone="elliptic" impratio="100" solver="Newton" iterations="15" jacobian="sparse" gravity="0 0 -9.81">
+       the constraint Jacobian; MuJoCo's default (dense below 60 dofs) spends most of a step on zeros.
+       iterations="100" (MuJoCo's default): Newton converges in one to three iterations but for the rare
+       contact-rich step; a lower cap (15) left those unconverged, and outcomes then hung on unrelated contacts. -->
+  <option timestep="0.0025" cone="elliptic" impratio="100" solver="Newton" iterations="100" tolerance="1e-8" jacobian="sparse" gravity="0 0 -9.81">
     <flag multiccd="enable"/>
   </option>
   <!-- Room for {nconmax} contacts and {njmax} constraint rows: a run that needs more stops and fails

@@ -122,7 +122,7 @@ impl Simulation {
     pub fn statistics(&self) -> SolverStatistics {
         let s = self.inner.statistics();
         let per_step = |sum: u64| if s.steps > 0 { sum as f64 / s.steps as f64 } else { 0.0 };
-        SolverStatistics { steps: s.steps, iterations: per_step(s.iterations), contacts: per_step(s.contacts), rows: per_step(s.rows) }
+        SolverStatistics { steps: s.steps, iterations: per_step(s.iterations), capped: s.capped, contacts: per_step(s.contacts), rows: per_step(s.rows), stepping_s: s.stepping_s }
     }
 
     /// Feeds the bias forces of these joints forward at every step.
@@ -178,17 +178,22 @@ impl Simulation {
     }
 }
 
-/// What MuJoCo's solver did, per physics step on average.
+/// What MuJoCo's solver did, per physics step on average, and the time it took.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct SolverStatistics {
     /// Physics steps taken.
     pub steps: u64,
     /// Solver iterations per step.
     pub iterations: f64,
+    /// Steps whose solver stopped at the iteration limit, not converged.
+    pub capped: u64,
     /// Contacts per step.
     pub contacts: f64,
     /// Constraint rows per step (contacts, equalities, limits).
     pub rows: f64,
+    /// Wall time spent in [`Simulation::step`] (MuJoCo's mj_step and the
+    /// bridge's work around it), s.
+    pub stepping_s: f64,
 }
 
 /// What [`bare_step_loop`] measured.

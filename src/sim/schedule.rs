@@ -10,6 +10,8 @@ use std::ops::Range;
 pub struct Marks {
     /// The hand (0 left, 1 right) of the step's arm; `None` for an arm without a hand.
     pub side: Option<usize>,
+    /// The step's part wakes (it waited asleep at its start pose till then).
+    pub wake: usize,
     /// The transfer: start and end.
     pub transfer: (usize, usize),
     /// The insertion (the straight line into the assembly): start and end.
@@ -26,6 +28,8 @@ pub struct Marks {
 /// come in this order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Moment {
+    /// Its part wakes: it takes part in the simulation from this sample on.
+    Wakes,
     /// Its hand starts squeezing (from this sample on).
     HoldStarts,
     /// Its hand stops squeezing (from this sample on).
@@ -65,9 +69,10 @@ pub struct Schedule {
 impl Schedule {
     /// The schedule of `marks` (one per step).
     pub fn new(marks: &[Marks]) -> Schedule {
-        let mut events = Vec::with_capacity(marks.len() * 7);
+        let mut events = Vec::with_capacity(marks.len() * 8);
         for (step, m) in marks.iter().enumerate() {
             let mut add = |sample: usize, moment: Moment| events.push(Scheduled { sample, step, moment });
+            add(m.wake, Moment::Wakes);
             // An empty hold changes nothing: it is left out.
             if m.side.is_some() && m.held.0 < m.held.1 {
                 add(m.held.0, Moment::HoldStarts);
