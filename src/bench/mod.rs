@@ -19,6 +19,7 @@ pub mod motion;
 pub mod ompl_log;
 pub mod record;
 pub mod sequence_search;
+pub mod simulation;
 
 pub use ompl_log::OmplExperiment;
 pub use record::{Problem, RunRecord, RunStatus};
@@ -190,6 +191,7 @@ pub fn run(scenes: &Path) -> Result<BenchReport> {
     let (figure, run) = large::large_mesh()?;
     out.push(figure, vec![run]);
     let experiment = motion::run(scenes, &mut out)?;
+    simulation::run(scenes, &mut out)?;
     Ok(BenchReport::new(out, experiment))
 }
 
