@@ -221,6 +221,10 @@ enum Command {
         /// The folder of the seed scenes (default: the bundled ones, written to out/scenes/).
         #[arg(long)]
         scenes: Option<PathBuf>,
+        /// Run only these sections (comma-separated: grasp, hand, sequence, large,
+        /// kinematics, collision, ompl, plan); a development aid.
+        #[arg(long, hide = true)]
+        only: Option<String>,
     },
 }
 
@@ -326,7 +330,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             let scene = bundled_scenes()?.join("switch.toml");
             run_plan(&scene, PlanArgs { out: None, planner: "RRTConnect", robot: robot.as_deref(), search, render, time_limit, common: &common })
         }
-        Command::Bench { json, out, scenes } => bench(json, out, scenes),
+        Command::Bench { json, out, scenes, only } => bench(json, out, scenes, only.as_deref()),
         Command::Sequence { scene, json, out, search, time_limit, common } => sequence(&scene, json, out.as_deref(), search, time_limit, &common),
     }
 }
@@ -475,12 +479,16 @@ fn sequence(path: &Path, json: bool, out: Option<&Path>, search: SequenceArgs, t
     Ok(if report.optimal_count == 0 { ExitCode::from(1) } else { ExitCode::SUCCESS })
 }
 
-fn bench(json: bool, out: Option<PathBuf>, scenes: Option<PathBuf>) -> Result<ExitCode, Error> {
+fn bench(json: bool, out: Option<PathBuf>, scenes: Option<PathBuf>, only: Option<&str>) -> Result<ExitCode, Error> {
+    let selection = match only {
+        Some(list) => kumitate::bench::Selection::only(list)?,
+        None => kumitate::bench::Selection::all(),
+    };
     let scenes = match scenes {
         Some(dir) => dir,
         None => bundled_scenes()?,
     };
-    let report = kumitate::bench::run(&scenes)?;
+    let report = kumitate::bench::run(&scenes, &selection)?;
     let written = report.write(&out.unwrap_or_else(|| PathBuf::from("out").join("bench")))?;
     if json {
         print_json(&report);

@@ -17,6 +17,7 @@ mod grasps;
 mod sequence;
 mod motion;
 mod robot;
+mod group_collision;
 mod own_robot;
 mod steps;
 mod simulation;

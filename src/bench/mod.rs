@@ -176,17 +176,56 @@ pub fn brick_wall(rows: &[usize]) -> String {
     s
 }
 
-/// Runs every benchmark; `scenes` is the folder of the seed scenes.
-pub fn run(scenes: &Path) -> Result<BenchReport> {
+/// The benchmark sections, in the order they run (`kumitate bench --only`).
+pub const SECTIONS: [&str; 8] = ["grasp", "hand", "sequence", "large", "kinematics", "collision", "ompl", "plan"];
+
+/// Which sections run: every one, or those named (a development aid for
+/// measuring one part of the suite; the published figures come from a full run).
+#[derive(Debug, Clone, Default)]
+pub struct Selection {
+    only: Option<Vec<String>>,
+}
+
+impl Selection {
+    /// Every section.
+    pub fn all() -> Selection {
+        Selection { only: None }
+    }
+
+    /// The sections named in `list` (comma-separated names of [`SECTIONS`]).
+    pub fn only(list: &str) -> Result<Selection> {
+        let names: Vec<String> = list.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect();
+        if let Some(bad) = names.iter().find(|n| !SECTIONS.contains(&n.as_str())) {
+            return Err(Error::Usage(format!("bench --only: unknown section \"{bad}\": use {}", SECTIONS.join(", "))));
+        }
+        Ok(Selection { only: Some(names) })
+    }
+
+    /// Whether `section` runs.
+    pub fn runs(&self, section: &str) -> bool {
+        self.only.as_ref().is_none_or(|names| names.iter().any(|n| n == section))
+    }
+}
+
+/// Runs the selected benchmarks; `scenes` is the folder of the seed scenes.
+pub fn run(scenes: &Path, selection: &Selection) -> Result<BenchReport> {
     let mut out = Measured::default();
-    grasp_planning(scenes, &mut out)?;
-    hand_collisions(scenes, &mut out)?;
-    wall_sequences(&mut out)?;
-    let (figure, run) = large::wall12()?;
-    out.push(figure, vec![run]);
-    let (figure, run) = large::large_mesh()?;
-    out.push(figure, vec![run]);
-    let experiment = motion::run(scenes, &mut out)?;
+    if selection.runs("grasp") {
+        grasp_planning(scenes, &mut out)?;
+    }
+    if selection.runs("hand") {
+        hand_collisions(scenes, &mut out)?;
+    }
+    if selection.runs("sequence") {
+        wall_sequences(&mut out)?;
+    }
+    if selection.runs("large") {
+        let (figure, run) = large::wall12()?;
+        out.push(figure, vec![run]);
+        let (figure, run) = large::large_mesh()?;
+        out.push(figure, vec![run]);
+    }
+    let experiment = motion::run(scenes, selection, &mut out)?;
     Ok(BenchReport::new(out, experiment))
 }
 

@@ -4,13 +4,14 @@
 
 use super::ompl_log::{self, OmplExperiment};
 use super::record::{keys, path_length, Problem, RunRecord, RunStatus};
-use super::{percentile, Figure, Measured};
-use crate::error::Result;
+use super::{percentile, Figure, Measured, Selection};
+use crate::error::{Error, Result};
 use crate::grasp::{self, Gripper};
 use crate::math::Pose;
 use crate::motion::{plan as ompl, PlanOptions, Planner, Status};
 use crate::random::Rng;
 use crate::robot::collision::Obstacle;
+use crate::robot::group_collision::GroupCollision;
 use crate::robot::ik::{self, IkFailure, IkOptions};
 use crate::robot::{Arm, Robot};
 use crate::scene::{self, ContactGraph, Scene};
@@ -37,6 +38,8 @@ pub struct Context {
     pub configurations: Vec<Vec<f64>>,
     /// The arm's joints at home.
     pub home: Vec<f64>,
+    /// The collision check of the arm's queries (the rest of the robot at home, `world`).
+    pub checker: Arc<GroupCollision>,
 }
 
 impl Context {
@@ -52,12 +55,14 @@ impl Context {
             world.push(Obstacle::solid(&p.name, &p.solid, &p.goal));
         }
         let home = arm.group_values(&robot.model, &robot.home);
-        Ok(Context { robot, arm, scene, world: Arc::new(world), configurations, home })
+        let world = Arc::new(world);
+        let checker = Arc::new(prepare(&robot, &arm, &world)?);
+        Ok(Context { robot, arm, scene, world, configurations, home, checker })
     }
 
     /// Whether the arm at `g` (the rest of the robot at home) is collision-free.
     fn free(&self, g: &[f64]) -> bool {
-        free_in(&self.robot, &self.arm, &self.world, g)
+        self.checker.is_free(g)
     }
 
     fn problem(&self, query: usize) -> Problem {
@@ -65,21 +70,27 @@ impl Context {
     }
 }
 
-fn free_in(robot: &Robot, arm: &Arm, world: &[Obstacle], g: &[f64]) -> bool {
-    let mut q = robot.home.clone();
-    arm.set_group_values(&robot.model, &mut q, g);
-    let poses = robot.link_poses(&Pose::identity(), &q);
-    robot.collision.first_collision(&robot.model, &poses, world, &[]).is_none()
+/// The prepared collision check of `arm` moving, the rest of `robot` at home, among `world`.
+fn prepare(robot: &Robot, arm: &Arm, world: &Arc<Vec<Obstacle>>) -> Result<GroupCollision> {
+    GroupCollision::new(&robot.model, &robot.collision, arm, &robot.home, world.clone(), &[]).map_err(|e| Error::Usage(format!("bench: {e}")))
 }
 
-/// Every robot benchmark, into `out`.
-pub fn run(scenes: &Path, out: &mut Measured) -> Result<OmplExperiment> {
+/// The selected robot benchmarks, into `out`. Without the OMPL section the
+/// log header lists no benchmarks.
+pub fn run(scenes: &Path, selection: &Selection, out: &mut Measured) -> Result<OmplExperiment> {
     let ctx = Context::load(scenes)?;
-    forward_kinematics(&ctx, out);
-    inverse_kinematics(&ctx, out);
-    collision_checks(&ctx, out);
-    let experiment = ompl_queries(&ctx, &MotionBench::default(), out);
-    soma3_plan(&ctx, out)?;
+    if selection.runs("kinematics") {
+        forward_kinematics(&ctx, out);
+        inverse_kinematics(&ctx, out);
+    }
+    if selection.runs("collision") {
+        collision_checks(&ctx, out)?;
+    }
+    let config = MotionBench::default();
+    let experiment = if selection.runs("ompl") { ompl_queries(&ctx, &config, out) } else { experiment(&ctx, &config, 0, ompl_log::now_utc(), 0.0) };
+    if selection.runs("plan") {
+        soma3_plan(&ctx, out)?;
+    }
     Ok(experiment)
 }
 
@@ -135,10 +146,26 @@ fn inverse_kinematics(ctx: &Context, out: &mut Measured) {
     out.push(Figure::new(name, percentile(times, 0.5), "us", 200.0, "budget (issue 5)", note), runs);
 }
 
-fn collision_checks(ctx: &Context, out: &mut Measured) {
+/// Full-robot collision checks, as the joint planner runs them (the check
+/// prepared for the arm's queries, its preparation timed too), and the exact
+/// unprepared check of the full configuration on the same configurations.
+fn collision_checks(ctx: &Context, out: &mut Measured) -> Result<()> {
     let name = "full-robot collision checks vs the soma3 scene, one core";
-    let full: Vec<Vec<f64>> = ctx
-        .configurations
+    let checks = 200_000;
+    let configurations = &ctx.configurations;
+    let started = Instant::now();
+    let checker = prepare(&ctx.robot, &ctx.arm, &ctx.world)?;
+    let colliding = (0..checks).filter(|k| !checker.is_free(&configurations[k % configurations.len()])).count();
+    let prepared = checker.varying_checks();
+    let seconds = started.elapsed().as_secs_f64();
+    let rate = checks as f64 / seconds;
+    let note = format!("{checks} random {}-arm configurations (rest at home), {colliding} collide; prepared for the query: {prepared} pair checks vary, the others decided once", ctx.arm.name);
+    let figure = Figure::new(name, rate, "checks/s", 1_000_000.0, "required rate (issue 18)", note);
+    let run = RunRecord::new(name, "GroupCollision::is_free", ctx.problem(0), Some(CONFIGURATION_SEED), RunStatus::ExactSolution, seconds).with("checks", checks as f64).with("colliding", colliding as f64);
+    out.push(figure, vec![run]);
+
+    let name = "full-robot collision checks, unprepared exact check";
+    let full: Vec<Vec<f64>> = configurations
         .iter()
         .map(|g| {
             let mut q = ctx.robot.home.clone();
@@ -146,20 +173,21 @@ fn collision_checks(ctx: &Context, out: &mut Measured) {
             q
         })
         .collect();
-    let started = Instant::now();
-    let mut colliding = 0;
     let checks = 20_000;
+    let started = Instant::now();
+    let mut exact_colliding = 0;
     for k in 0..checks {
         let poses = ctx.robot.link_poses(&Pose::identity(), &full[k % full.len()]);
         if ctx.robot.collision.first_collision(&ctx.robot.model, &poses, &ctx.world, &[]).is_some() {
-            colliding += 1;
+            exact_colliding += 1;
         }
     }
     let seconds = started.elapsed().as_secs_f64();
-    let note = format!("{checks} random {}-arm configurations, {colliding} collide", ctx.arm.name);
-    let figure = Figure::new(name, checks as f64 / seconds, "checks/s", 20_000.0, "required rate (issue 5)", note);
-    let run = RunRecord::new(name, "RobotCollision::first_collision", ctx.problem(0), Some(CONFIGURATION_SEED), RunStatus::ExactSolution, seconds).with("checks", checks as f64).with("colliding", colliding as f64);
+    let note = format!("RobotCollision::first_collision on the same configurations: {exact_colliding} of {checks} collide");
+    let figure = Figure::new(name, checks as f64 / seconds, "checks/s", rate, "the prepared check, same run", note);
+    let run = RunRecord::new(name, "RobotCollision::first_collision", ctx.problem(0), Some(CONFIGURATION_SEED), RunStatus::ExactSolution, seconds).with("checks", checks as f64).with("colliding", exact_colliding as f64);
     out.push(figure, vec![run]);
+    Ok(())
 }
 
 /// The motion-planning benchmark's configuration: the same queries (home to a
@@ -197,10 +225,10 @@ fn bounds(arm: &Arm) -> (Vec<f64>, Vec<f64>) {
 fn query(ctx: &Context, benchmark: &str, planner: Planner, k: usize, goal: &[f64], config: &MotionBench) -> RunRecord {
     let (lower, upper) = bounds(&ctx.arm);
     let calls = Arc::new(AtomicUsize::new(0));
-    let (robot, arm, world, counter) = (ctx.robot.clone(), ctx.arm.clone(), ctx.world.clone(), calls.clone());
+    let (checker, counter) = (ctx.checker.clone(), calls.clone());
     let valid = move |g: &[f64]| {
         counter.fetch_add(1, Ordering::Relaxed);
-        free_in(&robot, &arm, &world, g)
+        checker.is_free(g)
     };
     let seed = config.seed + k as u64;
     let options = PlanOptions { planner, time_limit: config.time_limit, resolution: RESOLUTION, simplify: true, seed, deadline: None };
@@ -250,8 +278,8 @@ pub fn ompl_queries(ctx: &Context, config: &MotionBench, out: &mut Measured) -> 
         let note = format!("success {solved}/{}; 90th percentile {:.1} ms ({} s limit, simplification included){repeats}", runs.len(), percentile(times.clone(), 0.9), config.time_limit);
         let median = percentile(times, 0.5);
         let figure = match baseline {
-            None if planner == Planner::RRTConnect => Figure::new(&name, median, "ms", 20.0, "budget (issue 6)", note),
-            None => Figure::new(&name, median, "ms", 20.0, "budget of RRTConnect (issue 6)", note),
+            None if planner == Planner::RRTConnect => Figure::new(&name, median, "ms", 5.0, "budget (issue 18)", note),
+            None => Figure::new(&name, median, "ms", 5.0, "budget of RRTConnect (issue 18)", note),
             Some((ms, ref base)) => Figure::new(&name, median, "ms", ms, &format!("{base}, same queries"), note),
         };
         if baseline.is_none() {

@@ -45,8 +45,13 @@ impl Obstacle {
         Obstacle { name: name.to_string(), pieces, mesh: None, aabb }
     }
 
+    /// Its bounding box (robot base frame).
+    pub fn bounds(&self) -> &Aabb {
+        &self.aabb
+    }
+
     /// Whether the convex `shape` at world `pose` (bounding box `aabb`) overlaps this obstacle.
-    fn hits_convex(&self, pose: &Pose, shape: &SharedShape, aabb: &Aabb) -> bool {
+    pub(super) fn hits_convex(&self, pose: &Pose, shape: &SharedShape, aabb: &Aabb) -> bool {
         if !aabb.intersects(&self.aabb) {
             return false;
         }
@@ -57,7 +62,7 @@ impl Obstacle {
     }
 
     /// Whether two obstacles overlap (touching counts).
-    fn hits(&self, other: &Obstacle) -> bool {
+    pub(super) fn hits(&self, other: &Obstacle) -> bool {
         if !self.aabb.intersects(&other.aabb) {
             return false;
         }
@@ -159,6 +164,11 @@ impl RobotCollision {
             }
         }
         Ok(RobotCollision { self_pairs, links_with_shapes })
+    }
+
+    /// The links that have collision shapes, in model order.
+    pub fn links_with_shapes(&self) -> &[usize] {
+        &self.links_with_shapes
     }
 
     /// The first collision of the robot at `link_poses` (from
