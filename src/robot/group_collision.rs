@@ -29,6 +29,7 @@ use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::query;
 use parry3d_f64::shape::SharedShape;
 use std::cell::RefCell;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
 /// Bounding spheres are grown by this much (m) so that rounding in their
@@ -60,12 +61,20 @@ struct MovingJoint {
     slot: usize,
 }
 
-/// A link with shapes: its body, its bounding sphere and its shapes, each
-/// with its pose in the body frame and its own bounding sphere.
+/// A collision shape of a link: its pose in the body frame, its bounding
+/// sphere (body frame) and its bounding box in its own frame.
+struct BodyShape {
+    pose: Pose,
+    shape: SharedShape,
+    sphere: Sphere,
+    local_box: Aabb,
+}
+
+/// A link with shapes: its body, its bounding sphere and its shapes.
 struct BodyLink {
     body: usize,
     sphere: Sphere,
-    shapes: Vec<(Pose, SharedShape, Sphere)>,
+    shapes: Vec<BodyShape>,
 }
 
 /// An attached object: its body, its pose in the body frame, its bounding sphere.
@@ -93,6 +102,17 @@ struct Check {
     always: bool,
 }
 
+/// A check's bounding-volume test, flat for a tight loop: sphere `a` (an
+/// index into the per-call centres: links, then held objects) against sphere
+/// `b` (radii summed in `radius`) or, when `boxed`, against obstacle box `b`.
+#[derive(Debug, Clone, Copy)]
+struct Broad {
+    a: u32,
+    b: u32,
+    radius: f64,
+    boxed: bool,
+}
+
 /// Per-call buffers (one set per thread: OMPL may call from two).
 #[derive(Default)]
 struct Scratch {
@@ -117,8 +137,16 @@ pub struct GroupCollision {
     held_names: Vec<String>,
     /// Every check whose outcome can change, and those decided to collide, in the exact check's order.
     checks: Vec<Check>,
+    /// The checks that can change, and their bounding-volume tests (parallel).
+    varying: Vec<Test>,
+    broad: Vec<Broad>,
+    /// The obstacles' boxes (robot base frame), parallel to `obstacles`.
+    boxes: Vec<Aabb>,
     /// Whether a check was decided to collide (then nothing is free).
     always_collides: bool,
+    /// The check that found the last collision, tried first: neighbouring
+    /// states (along a motion, a tree's extension) tend to hit the same pair.
+    last_hit: AtomicUsize,
 }
 
 impl GroupCollision {
@@ -165,16 +193,17 @@ impl GroupCollision {
             .iter()
             .map(|&l| {
                 let (body, offset) = in_body(l);
-                let shapes: Vec<(Pose, SharedShape, Sphere)> = model.links[l]
+                let shapes: Vec<BodyShape> = model.links[l]
                     .shapes
                     .iter()
                     .map(|(local, shape)| {
                         let pose = offset * local;
                         let b = shape.compute_bounding_sphere(&pose);
-                        (pose, shape.clone(), Sphere { center: *b.center(), radius: b.radius() + SPHERE_MARGIN })
+                        let local_box = shape.compute_local_aabb().loosened(SPHERE_MARGIN);
+                        BodyShape { pose, shape: shape.clone(), sphere: Sphere { center: *b.center(), radius: b.radius() + SPHERE_MARGIN }, local_box }
                     })
                     .collect();
-                let sphere = bounding_sphere_of(shapes.iter().map(|s| s.2));
+                let sphere = bounding_sphere_of(shapes.iter().map(|s| s.sphere));
                 BodyLink { body, sphere, shapes }
             })
             .collect();
@@ -203,27 +232,58 @@ impl GroupCollision {
             tests.extend((0..obstacles.len()).map(|o| Test::HeldObstacle(h, o)));
             tests.extend(link_ids.iter().enumerate().filter(|(_, &l)| !a.allowed_links.contains(&l) && l != a.link).map(|(x, _)| Test::HeldLink(h, x)));
         }
-        let mut prepared = GroupCollision { dof: arm.dof(), joints, links, link_names, obstacles, held, held_names, checks: Vec::new(), always_collides: false };
+        let mut prepared = GroupCollision { dof: arm.dof(), joints, links, link_names, obstacles, held, held_names, checks: Vec::new(), varying: Vec::new(), broad: Vec::new(), boxes: Vec::new(), always_collides: false, last_hit: AtomicUsize::new(0) };
+        prepared.boxes = prepared.obstacles.iter().map(|o| *o.bounds()).collect();
         // Checks within one body are decided at the base configuration (any group values give the same answer).
         let group_base = arm.group_values(model, q_base);
         let mut checks = Vec::new();
         prepared.with_poses(&group_base, |bodies, centers| {
             for test in tests {
                 if !prepared.is_constant(test) {
-                    checks.push(Check { test, always: false });
+                    if !prepared.never_meets(test) {
+                        checks.push(Check { test, always: false });
+                    }
                 } else if prepared.collides(test, bodies, centers) {
                     checks.push(Check { test, always: true });
                 }
             }
         });
         prepared.always_collides = checks.iter().any(|c| c.always);
+        // Sphere-sphere tests first, then sphere-box ones: each kind is one tight loop.
+        let mut varying: Vec<Test> = checks.iter().filter(|c| !c.always).map(|c| c.test).collect();
+        varying.sort_by_key(|&t| prepared.broad_test(t).boxed);
+        prepared.broad = varying.iter().map(|&t| prepared.broad_test(t)).collect();
+        prepared.varying = varying;
         prepared.checks = checks;
         Ok(prepared)
     }
 
     /// Number of checks left to run per configuration (the others were decided once).
     pub fn varying_checks(&self) -> usize {
-        self.checks.iter().filter(|c| !c.always).count()
+        self.varying.len()
+    }
+
+    fn broad_test(&self, test: Test) -> Broad {
+        let held = |h: usize| (self.links.len() + h) as u32;
+        match test {
+            Test::Links(x, y) => Broad { a: x as u32, b: y as u32, radius: self.links[x].sphere.radius + self.links[y].sphere.radius, boxed: false },
+            Test::LinkObstacle(l, o) => Broad { a: l as u32, b: o as u32, radius: self.links[l].sphere.radius, boxed: true },
+            Test::HeldObstacle(h, o) => Broad { a: held(h), b: o as u32, radius: self.held[h].sphere.radius, boxed: true },
+            Test::HeldLink(h, l) => Broad { a: held(h), b: l as u32, radius: self.held[h].sphere.radius + self.links[l].sphere.radius, boxed: false },
+        }
+    }
+
+    /// Whether the bounding volumes of a check meet (`centers` from [`Self::with_poses`]).
+    #[inline(always)]
+    fn broad_meets(&self, b: &Broad, centers: &[Point3]) -> bool {
+        let a = &centers[b.a as usize];
+        if b.boxed {
+            let aabb = &self.boxes[b.b as usize];
+            let excess = (aabb.mins - a).sup(&Vec3::zeros()).sup(&(a - aabb.maxs));
+            excess.norm_squared() <= b.radius * b.radius
+        } else {
+            (a - centers[b.b as usize]).norm_squared() <= b.radius * b.radius
+        }
     }
 
     /// Whether the robot with the group at `group` (radians, group order) is
@@ -232,7 +292,29 @@ impl GroupCollision {
         if group.len() != self.dof || self.always_collides {
             return false;
         }
-        self.with_poses(group, |bodies, centers| !self.checks.iter().any(|c| self.collides(c.test, bodies, centers)))
+        self.with_poses(group, |bodies, centers| {
+            // The order does not change the verdict, only how soon a collision is found.
+            let last = self.last_hit.load(Ordering::Relaxed);
+            if last < self.varying.len() && self.broad_meets(&self.broad[last], centers) && self.narrow(self.varying[last], bodies, centers) {
+                return false;
+            }
+            // Bounding volumes 64 at a time into a bit mask (no branches), then the exact checks of those that meet.
+            for (chunk, tests) in self.broad.chunks(64).enumerate() {
+                let mut mask = 0u64;
+                for (i, b) in tests.iter().enumerate() {
+                    mask |= (self.broad_meets(b, centers) as u64) << i;
+                }
+                while mask != 0 {
+                    let k = chunk * 64 + mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    if k != last && self.narrow(self.varying[k], bodies, centers) {
+                        self.last_hit.store(k, Ordering::Relaxed);
+                        return false;
+                    }
+                }
+            }
+            true
+        })
     }
 
     /// The first collision with the group at `group`, the pair the exact
@@ -254,6 +336,40 @@ impl GroupCollision {
             Test::HeldLink(h, l) => (&self.held_names[h], &self.link_names[l]),
         };
         CollisionPair { a: a.clone(), b: b.clone() }
+    }
+
+    /// Whether the two sides of `test` can never meet: one is carried by a
+    /// single revolute joint about the other's body, and the volume its
+    /// bounding sphere sweeps in a full turn (a ring: axial and radial
+    /// distance from the joint's axis within its radius of the centre's)
+    /// is apart from the other side's bounds, along the axis or radially.
+    fn never_meets(&self, test: Test) -> bool {
+        let (near, far) = match test {
+            Test::Links(x, y) => (Side::Sphere(self.links[x].body, self.links[x].sphere), Side::Sphere(self.links[y].body, self.links[y].sphere)),
+            Test::LinkObstacle(l, o) => (Side::Sphere(self.links[l].body, self.links[l].sphere), Side::Box(*self.obstacles[o].bounds())),
+            Test::HeldObstacle(..) | Test::HeldLink(..) => return false,
+        };
+        let body = |s: &Side| match s {
+            Side::Sphere(b, _) => *b,
+            Side::Box(_) => 0,
+        };
+        let (child, parent) = if body(&near) > body(&far) { (near, far) } else { (far, near) };
+        let Side::Sphere(child_body, sphere) = child else { return false };
+        let joint = &self.joints[child_body - 1];
+        if joint.parent_body != body(&parent) || !matches!(joint.kind, JointKind::Revolute | JointKind::Continuous) {
+            return false;
+        }
+        // The axis in the parent body's frame; the child's sphere at zero angle.
+        let (origin, axis) = (Point3::from(joint.mount.translation.vector), joint.mount.rotation * joint.axis.into_inner());
+        let ring = |p: &Point3| {
+            let d = p - origin;
+            let h = d.dot(&axis);
+            (h, (d - axis * h).norm())
+        };
+        let (h, rho) = ring(&(joint.mount * sphere.center));
+        let (r, (axial, radial)) = (sphere.radius, parent_ranges(&parent, &origin, &axis, ring));
+        let apart = |(lo, hi): (f64, f64), (a, b): (f64, f64)| hi < a || b < lo;
+        apart((h - r, h + r), axial) || apart(((rho - r).max(0.0), rho + r), radial)
     }
 
     /// Whether `test`'s outcome is the same for every value of the group's joints.
@@ -292,58 +408,66 @@ impl GroupCollision {
             scratch.centers.clear();
             let bodies = &scratch.bodies;
             scratch.centers.extend(self.links.iter().map(|l| bodies[l.body] * l.sphere.center));
+            scratch.centers.extend(self.held.iter().map(|h| bodies[h.body] * h.sphere.center));
             f(&scratch.bodies, &scratch.centers)
         })
     }
 
     /// Whether `test` finds a collision with the bodies at `bodies` (link sphere centres `centers`).
     fn collides(&self, test: Test, bodies: &[Pose], centers: &[Point3]) -> bool {
+        self.broad_meets(&self.broad_test(test), centers) && self.narrow(test, bodies, centers)
+    }
+
+    /// The exact check of `test`, once its bounding volumes meet.
+    #[inline(never)]
+    fn narrow(&self, test: Test, bodies: &[Pose], centers: &[Point3]) -> bool {
         match test {
             Test::Links(x, y) => {
                 let (a, b) = (&self.links[x], &self.links[y]);
-                if !spheres_meet(&centers[x], a.sphere.radius, &centers[y], b.sphere.radius) {
-                    return false;
-                }
                 let (pa, pb) = (bodies[a.body], bodies[b.body]);
-                a.shapes.iter().any(|(la, sa, ba)| {
-                    let ca = pa * ba.center;
-                    b.shapes.iter().any(|(lb, sb, bb)| {
-                        spheres_meet(&ca, ba.radius, &(pb * bb.center), bb.radius) && query::intersection_test(&(pa * la), sa.as_ref(), &(pb * lb), sb.as_ref()).unwrap_or(true)
+                a.shapes.iter().any(|sa| {
+                    let ca = pa * sa.sphere.center;
+                    let mut wa = None;
+                    b.shapes.iter().any(|sb| {
+                        let cb = pb * sb.sphere.center;
+                        if !spheres_meet(&ca, sa.sphere.radius, &cb, sb.sphere.radius) {
+                            return false;
+                        }
+                        // Each shape's sphere against the other's box, in that shape's frame.
+                        let wa = *wa.get_or_insert_with(|| pa * sa.pose);
+                        let wb = pb * sb.pose;
+                        sphere_meets_box(&wa.inverse_transform_point(&cb), sb.sphere.radius, &sa.local_box)
+                            && sphere_meets_box(&wb.inverse_transform_point(&ca), sa.sphere.radius, &sb.local_box)
+                            && query::intersection_test(&wa, sa.shape.as_ref(), &wb, sb.shape.as_ref()).unwrap_or(true)
                     })
                 })
             }
             Test::LinkObstacle(l, o) => {
                 let (link, obstacle) = (&self.links[l], &self.obstacles[o]);
-                if !sphere_meets_box(&centers[l], link.sphere.radius, obstacle.bounds()) {
-                    return false;
-                }
                 let p = bodies[link.body];
-                link.shapes.iter().any(|(local, shape, sphere)| {
-                    if !sphere_meets_box(&(p * sphere.center), sphere.radius, obstacle.bounds()) {
+                link.shapes.iter().any(|s| {
+                    let center = p * s.sphere.center;
+                    if !sphere_meets_box(&center, s.sphere.radius, obstacle.bounds()) {
                         return false;
                     }
-                    let pose = p * local;
-                    obstacle.hits_convex(&pose, shape, &shape.compute_aabb(&pose))
+                    // The sphere's box holds the shape's box: it only culls less.
+                    obstacle.hits_convex(&(p * s.pose), &s.shape, &sphere_box(&center, s.sphere.radius))
                 })
             }
             Test::HeldObstacle(h, o) => {
-                let (held, obstacle) = (&self.held[h], &self.obstacles[o]);
-                sphere_meets_box(&(bodies[held.body] * held.sphere.center), held.sphere.radius, obstacle.bounds()) && self.held_obstacle(held, bodies).hits(obstacle)
+                self.held_obstacle(&self.held[h], bodies).hits(&self.obstacles[o])
             }
             Test::HeldLink(h, l) => {
                 let (held, link) = (&self.held[h], &self.links[l]);
-                let center = bodies[held.body] * held.sphere.center;
-                if !spheres_meet(&center, held.sphere.radius, &centers[l], link.sphere.radius) {
-                    return false;
-                }
+                let center = centers[self.links.len() + h];
                 let p = bodies[link.body];
                 let mut object = None;
-                link.shapes.iter().any(|(local, shape, sphere)| {
-                    if !spheres_meet(&center, held.sphere.radius, &(p * sphere.center), sphere.radius) {
+                link.shapes.iter().any(|s| {
+                    let shape_center = p * s.sphere.center;
+                    if !spheres_meet(&center, held.sphere.radius, &shape_center, s.sphere.radius) {
                         return false;
                     }
-                    let pose = p * local;
-                    object.get_or_insert_with(|| self.held_obstacle(held, bodies)).hits_convex(&pose, shape, &shape.compute_aabb(&pose))
+                    object.get_or_insert_with(|| self.held_obstacle(held, bodies)).hits_convex(&(p * s.pose), &s.shape, &sphere_box(&shape_center, s.sphere.radius))
                 })
             }
         }
@@ -364,6 +488,46 @@ fn bounding_sphere_of(spheres: impl Iterator<Item = Sphere> + Clone) -> Sphere {
     let center = all.center();
     let radius = spheres.map(|s| (s.center - center).norm() + s.radius).fold(0.0, f64::max);
     Sphere { center, radius: radius + SPHERE_MARGIN }
+}
+
+/// One side of a check, in its body's frame: a sphere, or an obstacle's box (body 0).
+enum Side {
+    Sphere(usize, Sphere),
+    Box(Aabb),
+}
+
+/// The ranges of axial and radial distance (m) from an axis through `origin`
+/// along unit `axis` that `side` can occupy (`ring` gives both for a point).
+fn parent_ranges(side: &Side, origin: &Point3, axis: &Vec3, ring: impl Fn(&Point3) -> (f64, f64)) -> ((f64, f64), (f64, f64)) {
+    match side {
+        Side::Sphere(_, s) => {
+            let (h, rho) = ring(&s.center);
+            ((h - s.radius, h + s.radius), ((rho - s.radius).max(0.0), rho + s.radius))
+        }
+        Side::Box(aabb) => {
+            // A box's extreme axial and farthest radial distances are at its corners (both convex).
+            let corners = aabb.vertices().map(|c| ring(&c));
+            let axial = corners.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| (lo.min(c.0), hi.max(c.0)));
+            let far = corners.iter().map(|c| c.1).fold(0.0, f64::max);
+            // The nearest radial distance: exact for an axis along x, y or z (the distance
+            // to the box's rectangle across it), otherwise 0 (a lower bound).
+            let near = match (0..3).find(|&k| (axis[k].abs() - 1.0).abs() < 1e-12) {
+                Some(k) => {
+                    let gap = (aabb.mins - origin).sup(&Vec3::zeros()).sup(&(origin - aabb.maxs));
+                    let mut g = gap;
+                    g[k] = 0.0;
+                    g.norm()
+                }
+                None => 0.0,
+            };
+            (axial, (near, far))
+        }
+    }
+}
+
+/// The box around a sphere.
+fn sphere_box(center: &Point3, radius: f64) -> Aabb {
+    Aabb::new(center - Vec3::repeat(radius), center + Vec3::repeat(radius))
 }
 
 /// Whether two spheres overlap or touch.
