@@ -9,6 +9,7 @@ use super::joint_planner::JointQuery;
 use super::steps::{Context, IkStats, KeyConfigurations, PlannedStep, Segment, SegmentKind};
 use crate::math::{Pose, Rotation, Vec3};
 use crate::robot::collision::{Attached, Obstacle};
+use crate::robot::group_collision::GroupCollision;
 use crate::robot::ik::{self, IkOptions, IkSolution};
 use crate::robot::Arm;
 use std::sync::Arc;
@@ -377,17 +378,10 @@ fn plan_with_tcp(c: &Context, cand: &Candidate, tcp: &Pose, hand: &Fingers) -> O
 /// (full configurations) and its planning time, ms.
 #[allow(clippy::too_many_arguments)]
 fn plan_joint(c: &Context, arm: &Arm, part: &str, segment: &'static str, base: &[f64], from: &[f64], to: &[f64], world: &Arc<Vec<Obstacle>>, held: Option<&Attached>) -> Outcome<(Vec<Vec<f64>>, f64)> {
-    let robot = c.robot.clone();
-    let arm_owned = arm.clone();
-    let base_q = base.to_vec();
-    let world = world.clone();
     let held_list: Vec<Attached> = held.into_iter().cloned().collect();
-    let valid = move |g: &[f64]| {
-        let mut q = base_q.clone();
-        arm_owned.set_group_values(&robot.model, &mut q, g);
-        let poses = robot.link_poses(&Pose::identity(), &q);
-        robot.collision.first_collision(&robot.model, &poses, &world, &held_list).is_none()
-    };
+    // Prepared once per query: the same verdict as the full-configuration check, faster.
+    let checker = GroupCollision::new(&c.robot.model, &c.robot.collision, arm, base, world.clone(), &held_list).map_err(|e| StepFailure::JointPath { segment, status: None, error: Some(e) })?;
+    let valid = move |g: &[f64]| checker.is_free(g);
     let (lower, upper) = planning_bounds(&arm.lower, &arm.upper, from, to);
     let query = JointQuery { arm: &arm.name, part, segment, lower: &lower, upper: &upper, start: from, goal: to, valid: Box::new(valid) };
     let path = c.planner.plan(query)?;
