@@ -350,6 +350,12 @@ fn the_real_beam_plans_end_to_end_and_verifies_in_simulation() {
         assert!(step["position_error_mm"].as_f64().unwrap() <= 2.0, "{step}");
         assert!(step["orientation_error_deg"].as_f64().unwrap() <= 2.0, "{step}");
     }
+    // `kumitate simulate` replays it where its parts waited: plan turned
+    // post_left onto another face, which the scene file alone does not say.
+    let replay = kumitate(&["simulate", dir.join("plan.json").to_str().unwrap()]);
+    assert!(replay.status.success(), "the replay: exit {:?}\n{}{}", replay.status.code(), String::from_utf8_lossy(&replay.stdout), String::from_utf8_lossy(&replay.stderr));
+    let replayed: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(replayed["simulation"]["success"], Value::Bool(true), "{}", replayed["simulation"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -49,9 +49,10 @@ pub struct PlanReplay {
 pub fn read_plan(plan_path: &Path) -> Result<PlanReplay> {
     let doc = read_document(plan_path)?;
     let mut unchecked = Vec::new();
-    let scene = read_scene(plan_path, &doc, &mut unchecked)?;
+    let mut scene = read_scene(plan_path, &doc, &mut unchecked)?;
     let robot = read_robot(plan_path, &doc, &scene)?;
     let timings = read_steps(plan_path, &doc, &scene, &robot)?;
+    read_start_poses(plan_path, &doc, &mut scene)?;
     let end = plan_end(&doc);
     let dir = plan_path.parent().unwrap_or(Path::new("."));
     let trajectory = read_trajectory(plan_path, &doc, &dir.join("trajectory.csv"), &robot, end, &mut unchecked)?;
@@ -118,6 +119,34 @@ fn read_robot(plan_path: &Path, doc: &Value, scene: &Scene) -> Result<Robot> {
         return Err(Error::input(plan_path, "robot_file", format!("names {}, but the scene's robot is {}: plan.json and its scene disagree (a plan made with --robot replays when that robot is bundled or is the scene's [robot] model)", named.display(), own.display())));
     }
     crate::motion::hand::robot_for_scene(scene, named)
+}
+
+/// Where the plan's parts waited: each step's `start_pose` replaces its
+/// part's start in the scene, since `kumitate plan` may have turned a waiting
+/// part onto another face (and laid the table out again) for its grasps; the
+/// scene file alone gives the layout before that. A plan without the field
+/// keeps the scene's. Runs after [`read_steps`], which checked the parts.
+fn read_start_poses(plan_path: &Path, doc: &Value, scene: &mut Scene) -> Result<()> {
+    let steps = doc.get("steps").and_then(Value::as_array).map(Vec::as_slice).unwrap_or_default();
+    for (k, s) in steps.iter().enumerate() {
+        let Some(pose) = s.get("start_pose") else { continue };
+        let field = format!("steps[{k}].start_pose");
+        let numbers = |name: &str, n: usize| -> Result<Vec<f64>> {
+            let values: Vec<f64> = pose.get(name).and_then(Value::as_array).map(|a| a.iter().filter_map(Value::as_f64).filter(|v| v.is_finite()).collect()).unwrap_or_default();
+            if values.len() != n {
+                return Err(Error::input(plan_path, format!("{field}.{name}"), format!("expected {n} finite numbers")));
+            }
+            Ok(values)
+        };
+        let (xyz, quat) = (numbers("xyz", 3)?, numbers("quat", 4)?);
+        let norm = quat.iter().map(|q| q * q).sum::<f64>().sqrt();
+        if (norm - 1.0).abs() > 1e-6 {
+            return Err(Error::input(plan_path, format!("{field}.quat"), format!("not a unit quaternion (norm {norm})")));
+        }
+        let Some(part) = s.get("part").and_then(Value::as_str).and_then(|name| scene.part_index(name)) else { continue };
+        scene.parts[part].start = crate::math::PoseJson { xyz: [xyz[0], xyz[1], xyz[2]], quat: [quat[0], quat[1], quat[2], quat[3]] }.to_pose();
+    }
+    Ok(())
 }
 
 /// When the plan ends: the last step's last segment's end_s (steps and
