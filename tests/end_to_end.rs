@@ -63,7 +63,7 @@ fn plan_on_soma3_writes_a_verified_plan_that_replays() {
     }
     assert!(plan["simulation"]["unstable_at_s"].is_null());
     for v in array(&plan["simulation"], "steps") {
-        for key in ["part", "position_error_mm", "orientation_error_deg", "held", "slip_mm", "stable_after_release", "disturbed", "transfer_contacts", "success"] {
+        for key in ["part", "position_error_mm", "orientation_error_deg", "held", "slip_mm", "stable_after_release", "disturbed", "transfer_contacts", "robot_contacts", "success"] {
             assert!(v.get(key).is_some(), "simulation step lacks {key}");
         }
     }
@@ -234,6 +234,7 @@ fn every_seed_scene_plans_end_to_end_and_verifies_in_simulation() {
         for step in array(&plan["simulation"], "steps") {
             assert!(step["position_error_mm"].as_f64().unwrap() <= 2.0, "{scene}: {step}");
             assert!(array(step, "transfer_contacts").is_empty(), "{scene}: a part touched something in the air: {step}");
+            assert!(array(step, "robot_contacts").is_empty(), "{scene}: the robot touched a part it does not hold, or itself: {step}");
         }
     }
 }

@@ -172,6 +172,8 @@ fn the_soma3_plan_executes_and_every_step_verifies() {
         assert!(s.position_error_mm <= 2.0 && s.orientation_error_deg <= 2.0, "{s:?}");
         // The planned transfers are collision-free: in the air the part touches only the fingers.
         assert!(s.transfer_contacts.is_empty(), "{s:?}");
+        // Nor does the robot touch itself, the other arm or a part it does not hold.
+        assert!(s.robot_contacts.is_empty(), "{s:?}");
     }
     assert!(report.success);
     // Newton converged at every step (a step cut short at the iteration

@@ -30,7 +30,10 @@ pub(super) fn simulation_summary(simulation: &SimulationReport, fixed: &[String]
         let _ = writeln!(s, "  the simulation became unstable at {t:.2} s (MuJoCo reset its state) and stopped there");
     }
     for v in &simulation.steps {
-        let touched = if v.transfer_contacts.is_empty() { String::new() } else { format!("  (touched {} in transfer)", v.transfer_contacts.join(", ")) };
+        let mut touched = if v.transfer_contacts.is_empty() { String::new() } else { format!("  (touched {} in transfer)", v.transfer_contacts.join(", ")) };
+        if !v.robot_contacts.is_empty() {
+            touched += &format!("  (robot: {})", v.robot_contacts.join(", "));
+        }
         let _ = writeln!(s, "  {:<12} {:>6.2} mm {:>5.2} deg  slip {:>5.2} mm  {}{touched}", v.part, v.position_error_mm, v.orientation_error_deg, v.slip_mm, if v.success { "ok" } else { "FAILED" });
     }
     for name in fixed {
@@ -108,7 +111,7 @@ mod tests {
     use crate::sim::execute::StepVerdict;
 
     fn verdict(part: &str, success: bool) -> StepVerdict {
-        StepVerdict { part: part.into(), position_error_mm: 3.95, orientation_error_deg: 0.5, held: true, slip_mm: 0.2, stable_after_release: success, disturbed: if success { vec![] } else { vec!["base".into()] }, transfer_contacts: vec![], insertion: None, contacts_ok: true, missing_contacts: vec![], largest_contact_gap_mm: 0.0, correction_failures: vec![], success }
+        StepVerdict { part: part.into(), position_error_mm: 3.95, orientation_error_deg: 0.5, held: true, slip_mm: 0.2, stable_after_release: success, disturbed: if success { vec![] } else { vec!["base".into()] }, transfer_contacts: vec![], robot_contacts: vec![], insertion: None, contacts_ok: true, missing_contacts: vec![], largest_contact_gap_mm: 0.0, correction_failures: vec![], success }
     }
 
     #[test]

@@ -8,6 +8,7 @@
 
 use super::insertion::{corrected_end, joint_targets, Insertion, InsertionReport, Observation, Reference, Spans};
 use super::mjcf::{actuated_joints, part_body, write_mjcf, ARM_KP, ARM_KV, ASLEEP_MASKS};
+use super::robot_contacts::RobotContactWatch;
 use super::schedule::{Marks, Moment, Schedule};
 use super::seated::{contact_state, seat_tolerance, MissingContact};
 use super::Simulation;
@@ -51,6 +52,12 @@ pub struct StepVerdict {
     /// its transfer (MuJoCo body names; "world" is the table): empty for a
     /// collision-free transfer. Reported, not part of `success`.
     pub transfer_contacts: Vec<String>,
+    /// What the robot touched while this step ran, besides the step's part
+    /// in its fingers ([`super::robot_contacts`]): "link touched part" for a
+    /// robot link against a part it does not hold, "link touched link" for
+    /// the robot against itself (one arm against the other). Empty for a
+    /// collision-free execution. Reported, not part of `success`.
+    pub robot_contacts: Vec<String>,
     /// The insertion: the corrections observed and applied at its start, and
     /// the contact forces on the part (absent for a step without one).
     pub insertion: Option<InsertionReport>,
@@ -203,6 +210,7 @@ pub fn execute_timed(
         run.insertion_sample(trajectory, i, now.clone())?;
         run.controls(trajectory, i, &mut ctrl);
         run.sim.step(&ctrl, STEPS_PER_SAMPLE, true)?;
+        run.robot_contacts.sample(&run.sim, run.robot, i)?;
         observer(Event::Progress { done: i + 1, total: n })?;
         if run.sim.instabilities() > 0 {
             run.unstable_at_s = Some(run.sim.time());
@@ -246,6 +254,7 @@ struct Execution<'a> {
     grip_start: Option<Pose>,
     slips: Vec<f64>,
     transfer_contacts: Vec<std::collections::BTreeSet<String>>,
+    robot_contacts: RobotContactWatch,
     at_release: Vec<Option<Pose>>,
     verdicts: Vec<StepVerdict>,
     unstable_at_s: Option<f64>,
@@ -315,6 +324,7 @@ impl<'a> Execution<'a> {
             .collect();
         let arm_ctrl = robot.arms.iter().map(|a| a.joints.iter().map(|&j| arm.iter().position(|n| *n == robot.model.joints[j].name)).collect()).collect();
         let finger_sides = fingers.iter().map(|f| SIDES.iter().position(|side| robot.grippers.get(*side).is_some_and(|js| js.contains(f))).unwrap_or(0)).collect();
+        let robot_contacts = RobotContactWatch::new(scene, robot, timings, &marks, &names, start);
         Ok(Execution {
             scene,
             robot,
@@ -334,6 +344,7 @@ impl<'a> Execution<'a> {
             grip_start: None,
             slips: vec![0.0; timings.len()],
             transfer_contacts: vec![Default::default(); timings.len()],
+            robot_contacts,
             at_release: vec![None; timings.len()],
             verdicts: Vec::new(),
             unstable_at_s: None,
@@ -593,6 +604,7 @@ impl<'a> Execution<'a> {
             success: held && stable && contacts_ok && disturbed.is_empty() && dp <= POSITION_TOLERANCE && dr <= ORIENTATION_TOLERANCE,
             disturbed,
             transfer_contacts: self.transfer_contacts[s].iter().cloned().collect(),
+            robot_contacts: self.robot_contacts.of_step(s),
             insertion,
             contacts_ok,
             missing_contacts: contacts.missing,

@@ -40,6 +40,7 @@ pub fn mujoco_body_poses(model_text: &str, file_name: &str, joints: &[String], q
 
 pub mod execute;
 pub mod insertion;
+pub mod robot_contacts;
 pub mod schedule;
 pub mod seated;
 pub(crate) mod mjcf;
