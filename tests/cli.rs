@@ -192,3 +192,11 @@ fn a_reader_that_stops_early_ends_the_output_quietly() {
     assert!(!stderr.contains("panicked"), "no panic on a closed pipe: {stderr}");
     assert_eq!(output.status.code(), Some(0), "stderr: {stderr}");
 }
+
+#[test]
+fn an_unknown_timing_is_a_usage_error_naming_the_choices() {
+    let out = kumitate(&["plan", "scenes/soma3.toml", "--timing", "fast", "-o", "/nonexistent/never"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("stop or blend"), "{err}");
+}

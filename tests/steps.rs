@@ -7,6 +7,7 @@ use kumitate::grasp::{plan_scene, Gripper};
 use kumitate::math::Pose;
 use kumitate::motion::steps::{plan_steps, SegmentKind, StepOptions};
 use kumitate::motion::timing::{build_trajectory, trajectory_joints, SAMPLE_RATE};
+use kumitate::motion::totg::smooth_pieces;
 use kumitate::robot::collision::Obstacle;
 use kumitate::robot::Robot;
 use kumitate::scene::{self, ContactGraph};
@@ -26,8 +27,14 @@ fn plan(name: &str, seed: u64) -> (kumitate::scene::Scene, Arc<Robot>, kumitate:
 
 fn check_scene(name: &str) {
     let (scene, robot, motion) = plan(name, 0);
+    check_motion(name, &scene, &robot, &motion);
+}
+
+/// Checks a scene's motion plan; returns how many corners are blended.
+fn check_motion(name: &str, scene: &kumitate::scene::Scene, robot: &Robot, motion: &kumitate::motion::steps::MotionPlan) -> usize {
     assert_eq!(motion.steps.len(), scene.parts.iter().filter(|p| !p.fixed).count(), "{name}: every part but the fixed ones gets a step");
     let table = Obstacle::table(scene.table.height, scene.table.center, scene.table.size);
+    let mut blended = 0;
     for step in &motion.steps {
         let part = &scene.parts[step.part];
         assert!(step.ik.max_position_error <= 1e-4 + 1e-12, "{name} {}: IK error {} m", part.name, step.ik.max_position_error);
@@ -58,10 +65,37 @@ fn check_scene(name: &str) {
                     assert_eq!(robot.collision.first_collision(&robot.model, &poses, std::slice::from_ref(&table), &[]), None, "{name} {}: {:?} path collides", part.name, seg.kind);
                 }
             }
+            // The blends the trajectory takes instead of the corners, re-checked as densely.
+            assert_eq!(seg.blends.len(), seg.waypoints.len(), "{name}: a blend deviation per waypoint");
+            for path in smooth_pieces(&seg.waypoints, &seg.blends) {
+                for (_, arc) in path.arcs(0.005) {
+                    blended += 1;
+                    for q in arc {
+                        let poses = robot.link_poses(&Pose::identity(), &q);
+                        assert_eq!(robot.collision.first_collision(&robot.model, &poses, std::slice::from_ref(&table), &[]), None, "{name} {}: a blend of the {:?} path collides", part.name, seg.kind);
+                    }
+                }
+            }
         }
     }
-    // The timed trajectory respects velocity and acceleration limits (finite differences).
-    let (trajectory, _) = build_trajectory(&robot, &motion);
+    // The timed trajectory respects velocity and acceleration limits (finite
+    // differences), blended (the default) and stopping at every vertex.
+    let mut stopping = motion.clone();
+    stopping.steps.iter_mut().flat_map(|s| s.segments.iter_mut()).for_each(|s| s.blends.clear());
+    let (fast, _) = build_trajectory(&robot, &motion);
+    let (slow, _) = build_trajectory(&robot, &stopping);
+    let duration = |t: &kumitate::motion::trajectory::Trajectory| t.times.last().copied().unwrap_or(0.0);
+    // Blending never slows a plan down; with a blended corner it is faster.
+    assert!(duration(&fast) <= duration(&slow), "{name}: blended {} s, stopping {} s", duration(&fast), duration(&slow));
+    assert_eq!(blended > 0, duration(&fast) < duration(&slow), "{name}: {blended} blends, blended {} s, stopping {} s", duration(&fast), duration(&slow));
+    for trajectory in [fast, slow] {
+        check_limits(name, robot, &trajectory);
+    }
+    blended
+}
+
+/// Joint velocities and accelerations by finite differences of the samples.
+fn check_limits(name: &str, robot: &Robot, trajectory: &kumitate::motion::trajectory::Trajectory) {
     let columns = trajectory_joints(&robot);
     let dt = 1.0 / SAMPLE_RATE;
     for (c, &i) in columns.iter().enumerate() {
@@ -84,7 +118,34 @@ fn soma3_plans_with_ik_feasible_collision_free_motion() {
 
 #[test]
 fn soma4_plans_with_ik_feasible_collision_free_motion() {
-    check_scene("soma4");
+    // soma4's OMPL paths (seed 0) have a corner after simplification: it is blended.
+    let (scene, robot, motion) = plan("soma4", 0);
+    assert!(check_motion("soma4", &scene, &robot, &motion) > 0, "soma4: a corner is blended");
+}
+
+/// soma3 planned with OMPL's raw RRTConnect paths (no simplifier): many
+/// corners, each blended where the robot checker passes the arc.
+fn soma3_unsimplified() -> (kumitate::scene::Scene, Arc<Robot>, kumitate::motion::steps::MotionPlan) {
+    use kumitate::motion::joint_planner::Ompl;
+    use kumitate::motion::steps::plan_steps_with;
+    use kumitate::motion::PlanOptions;
+    let scene = scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/soma3.toml")).expect("scene");
+    let robot = Arc::new(Robot::load(&Robot::bundled_path()).expect("robot"));
+    let sets = plan_scene(&scene, &Gripper::bundled(), 0, false);
+    let contacts = ContactGraph::build(&scene);
+    let seq = sequence::plan(&scene, &contacts, &sets, SequenceOptions::default(), Search::Subsets, None).expect("sequence");
+    let options = StepOptions::default();
+    let ompl = Ompl { options: PlanOptions { simplify: false, seed: 1, ..PlanOptions::default() } };
+    let motion = plan_steps_with(&scene, robot.clone(), &sets, &seq, options, &[], &ompl).expect("motion");
+    (scene, robot, motion)
+}
+
+#[test]
+fn raw_rrt_paths_are_blended_through_their_corners_within_the_limits() {
+    let (scene, robot, motion) = soma3_unsimplified();
+    let corners: usize = motion.steps.iter().flat_map(|s| &s.segments).map(|s| s.blends.len().saturating_sub(2)).sum();
+    let blended = check_motion("soma3 unsimplified", &scene, &robot, &motion);
+    assert!(corners >= 10 && blended * 2 >= corners, "{blended} of {corners} corners blended");
 }
 
 #[test]

@@ -19,6 +19,7 @@ pub mod motion;
 pub mod ompl_log;
 pub mod record;
 pub mod sequence_search;
+pub mod trajectory_timing;
 
 pub use ompl_log::OmplExperiment;
 pub use record::{Problem, RunRecord, RunStatus};
@@ -189,6 +190,7 @@ pub fn run(scenes: &Path) -> Result<BenchReport> {
     out.push(figure, vec![run]);
     let (figure, run) = large::large_mesh()?;
     out.push(figure, vec![run]);
+    trajectory_timing::durations(scenes, &mut out)?;
     let experiment = motion::run(scenes, &mut out)?;
     Ok(BenchReport::new(out, experiment))
 }

@@ -5,7 +5,8 @@
 //! from the [`JointPlanner`](super::joint_planner::JointPlanner).
 
 use super::failure::StepFailure;
-use super::joint_planner::JointQuery;
+use super::joint_planner::{JointQuery, StateCheck};
+use super::totg::{checked_blends, Timing};
 use super::steps::{Context, IkStats, KeyConfigurations, PlannedStep, Segment, SegmentKind};
 use crate::math::{Pose, Rotation, Vec3};
 use crate::robot::collision::{Attached, Obstacle};
@@ -355,9 +356,9 @@ fn plan_with_tcp(c: &Context, cand: &Candidate, tcp: &Pose, hand: &Fingers) -> O
 
     let opening = |value: f64| Some(hand.stroke - 2.0 * value);
     let planner = Some(c.options.planner);
-    let moving = |kind: SegmentKind, waypoints: Vec<Vec<f64>>| Segment { kind, planner: None, planning_ms: 0.0, waypoints, gripper_opening: None };
-    let planned = |(waypoints, planning_ms): (Vec<Vec<f64>>, f64)| Segment { kind: SegmentKind::Transit, planner, planning_ms, waypoints, gripper_opening: None };
-    let gripper = |kind: SegmentKind, q: Vec<f64>, value: f64| Segment { kind, planner: None, planning_ms: 0.0, waypoints: vec![q], gripper_opening: opening(value) };
+    let moving = |kind: SegmentKind, waypoints: Vec<Vec<f64>>| Segment { kind, planner: None, planning_ms: 0.0, waypoints, gripper_opening: None, blends: Vec::new() };
+    let planned = |(waypoints, planning_ms, blends): (Vec<Vec<f64>>, f64, Vec<f64>)| Segment { kind: SegmentKind::Transit, planner, planning_ms, waypoints, gripper_opening: None, blends };
+    let gripper = |kind: SegmentKind, q: Vec<f64>, value: f64| Segment { kind, planner: None, planning_ms: 0.0, waypoints: vec![q], gripper_opening: opening(value), blends: Vec::new() };
     let segments = vec![
         gripper(SegmentKind::Preshape, solver.full(&q_open, &reference), hand.open),
         planned(transit),
@@ -374,23 +375,19 @@ fn plan_with_tcp(c: &Context, cand: &Candidate, tcp: &Pose, hand: &Fingers) -> O
 }
 
 /// A joint-space path of the arm group with the rest of the robot at `base`
-/// (full configurations) and its planning time, ms.
+/// (full configurations), its planning time, ms, and its checked blend
+/// deviations (empty when the step options stop at every vertex).
 #[allow(clippy::too_many_arguments)]
-fn plan_joint(c: &Context, arm: &Arm, part: &str, segment: &'static str, base: &[f64], from: &[f64], to: &[f64], world: &Arc<Vec<Obstacle>>, held: Option<&Attached>) -> Outcome<(Vec<Vec<f64>>, f64)> {
-    let robot = c.robot.clone();
-    let arm_owned = arm.clone();
-    let base_q = base.to_vec();
-    let world = world.clone();
-    let held_list: Vec<Attached> = held.into_iter().cloned().collect();
-    let valid = move |g: &[f64]| {
-        let mut q = base_q.clone();
-        arm_owned.set_group_values(&robot.model, &mut q, g);
-        let poses = robot.link_poses(&Pose::identity(), &q);
-        robot.collision.first_collision(&robot.model, &poses, &world, &held_list).is_none()
-    };
+fn plan_joint(c: &Context, arm: &Arm, part: &str, segment: &'static str, base: &[f64], from: &[f64], to: &[f64], world: &Arc<Vec<Obstacle>>, held: Option<&Attached>) -> Outcome<(Vec<Vec<f64>>, f64, Vec<f64>)> {
     let (lower, upper) = planning_bounds(&arm.lower, &arm.upper, from, to);
-    let query = JointQuery { arm: &arm.name, part, segment, lower: &lower, upper: &upper, start: from, goal: to, valid: Box::new(valid) };
+    let query = JointQuery { arm: &arm.name, part, segment, lower: &lower, upper: &upper, start: from, goal: to, valid: validity(c, arm, base, world, held) };
     let path = c.planner.plan(query)?;
+    // The blends leave the planned segments: their arcs are checked with the
+    // same checker at the same resolution as the path.
+    let blends = match c.options.timing {
+        Timing::Stop => Vec::new(),
+        Timing::Blend => checked_blends(&path.waypoints, c.options.resolution, &*validity(c, arm, base, world, held)),
+    };
     let model = &c.robot.model;
     let waypoints = path
         .waypoints
@@ -401,7 +398,23 @@ fn plan_joint(c: &Context, arm: &Arm, part: &str, segment: &'static str, base: &
             q
         })
         .collect();
-    Ok((waypoints, path.planning_ms))
+    Ok((waypoints, path.planning_ms, blends))
+}
+
+/// Whether the arm group at a configuration (its joints; the rest of the
+/// robot at `base`) is collision-free in `world`, `held` attached.
+fn validity(c: &Context, arm: &Arm, base: &[f64], world: &Arc<Vec<Obstacle>>, held: Option<&Attached>) -> StateCheck {
+    let robot = c.robot.clone();
+    let arm_owned = arm.clone();
+    let base_q = base.to_vec();
+    let world = world.clone();
+    let held_list: Vec<Attached> = held.into_iter().cloned().collect();
+    Box::new(move |g: &[f64]| {
+        let mut q = base_q.clone();
+        arm_owned.set_group_values(&robot.model, &mut q, g);
+        let poses = robot.link_poses(&Pose::identity(), &q);
+        robot.collision.first_collision(&robot.model, &poses, &world, &held_list).is_none()
+    })
 }
 
 /// The joint planner's bounds for one query: the joints' limits within one

@@ -10,6 +10,7 @@ pub mod planner;
 pub(crate) mod reach;
 pub mod steps;
 pub mod timing;
+pub mod totg;
 pub mod trajectory;
 
 pub use planner::{plan, Outcome, PlanOptions, Planner, Status};

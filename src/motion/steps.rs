@@ -40,6 +40,9 @@ pub struct StepOptions {
     pub max_joint_step: f64,
     /// Grasps tried per arm and step before giving up on the arm.
     pub grasps_per_arm: usize,
+    /// How transit and transfer are timed: blended at the vertices
+    /// (collision-checked) or stopping at each.
+    pub timing: super::totg::Timing,
     /// Random seed.
     pub seed: u64,
     /// When the whole run must stop (`--time-limit`): passed to every OMPL
@@ -60,6 +63,7 @@ impl Default for StepOptions {
             cartesian_step: 0.0018,
             max_joint_step: 0.1,
             grasps_per_arm: 40,
+            timing: super::totg::Timing::Blend,
             seed: 0,
             deadline: None,
         }
@@ -96,6 +100,10 @@ pub struct Segment {
     pub waypoints: Vec<Vec<f64>>,
     /// For grasp and release: the target opening of the arm's gripper, m.
     pub gripper_opening: Option<f64>,
+    /// For OMPL paths timed with blends: per waypoint, the largest deviation
+    /// (rad) of the blend at that vertex whose arc was collision-checked (0:
+    /// stop there). Empty: stop at every vertex.
+    pub blends: Vec<f64>,
 }
 
 /// IK statistics of a step.

@@ -14,8 +14,9 @@ pub const GRIPPER_TIME: f64 = 0.5;
 
 /// TCP speed cap of Cartesian lines, m/s: gentle where the part meets the
 /// assembly or the hand meets the part (approach, insert), faster when
-/// moving away (lift, retreat). Transit and transfer (OMPL paths with sharp
-/// corners) stop at every vertex instead.
+/// moving away (lift, retreat). Transit and transfer (OMPL paths) are
+/// blended at their vertices where the step planner checked the blends
+/// (`Segment::blends`), and stop at every vertex otherwise.
 fn line_speed(kind: SegmentKind) -> Option<f64> {
     match kind {
         SegmentKind::Approach | SegmentKind::Insert => Some(0.05),
@@ -63,6 +64,7 @@ pub fn build_trajectory(robot: &Robot, plan: &MotionPlan) -> (Trajectory, Vec<Ve
                             }).collect();
                             b.follow_line(&w, &min_times);
                         }
+                        None if !seg.blends.is_empty() => b.follow_blended(&w, &seg.blends),
                         None => b.follow(&w),
                     }
                 }

@@ -128,6 +128,25 @@ impl TrajectoryBuilder {
         }
     }
 
+    /// Moves through `waypoints` blended at its vertices (`deviations[i]`,
+    /// rad, at waypoint i; see [`super::totg`]) and timed time-optimally under
+    /// the joint limits, at rest only at the ends and at unblended vertices.
+    pub fn follow_blended(&mut self, waypoints: &[Vec<f64>], deviations: &[f64]) {
+        let mut points = vec![self.current.clone()];
+        points.extend(waypoints.iter().cloned());
+        // The path starts where the arm is: waypoint 0 is usually that point again.
+        let mut devs = vec![0.0];
+        devs.extend_from_slice(deviations);
+        for q in super::totg::sample(&points, &devs, &self.velocity, &self.acceleration, self.rate) {
+            self.t += 1.0 / self.rate;
+            let g = self.grippers;
+            self.push(q, g);
+        }
+        if let Some(last) = waypoints.last() {
+            self.current = last.clone();
+        }
+    }
+
     /// Moves through `waypoints` in one continuous motion, rest-to-rest only at
     /// the ends: for the dense, nearly straight joint paths of Cartesian lines.
     /// `min_times[i]` is the least time for the step to `waypoints[i]` (a
