@@ -6,7 +6,6 @@ use super::{brick_wall, Figure, Problem, RunRecord, RunStatus};
 use crate::error::{Error, Result};
 use crate::geometry::{io::write_binary_stl, TriangleMesh};
 use crate::grasp::{self, Gripper};
-use crate::math::Point3;
 use crate::scene::{self, ContactGraph};
 use crate::sequence::{self, Search, SequenceOptions};
 use std::path::Path;
@@ -29,31 +28,9 @@ pub fn wall12() -> Result<(Figure, RunRecord)> {
     Ok((Figure::new(name, seconds * 1e3, "ms", 2000.0, "the 10-part budget (issue 4)", note), run))
 }
 
-/// A closed cylinder (radius `r`, height `h`, m) of `segments` x `rings` side
-/// quads split in two, plus two fans: 2 * segments * (rings + 1) triangles.
+/// A closed cylinder of `segments` x `rings` side quads ([`TriangleMesh::cylinder`]).
 pub fn fine_cylinder(r: f64, h: f64, segments: usize, rings: usize) -> TriangleMesh {
-    let mut mesh = TriangleMesh::default();
-    for j in 0..=rings {
-        for i in 0..segments {
-            let a = std::f64::consts::TAU * i as f64 / segments as f64;
-            mesh.vertices.push(Point3::new(r * a.cos(), r * a.sin(), h * j as f64 / rings as f64));
-        }
-    }
-    let ring = |i: usize, j: usize| (j * segments + i % segments) as u32;
-    for j in 0..rings {
-        for i in 0..segments {
-            mesh.triangles.push([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]);
-            mesh.triangles.push([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)]);
-        }
-    }
-    let bottom = mesh.vertices.len() as u32;
-    mesh.vertices.push(Point3::new(0.0, 0.0, 0.0));
-    mesh.vertices.push(Point3::new(0.0, 0.0, h));
-    for i in 0..segments {
-        mesh.triangles.push([bottom, ring(i + 1, 0), ring(i, 0)]);
-        mesh.triangles.push([bottom + 1, ring(i, rings), ring(i + 1, rings)]);
-    }
-    mesh
+    TriangleMesh::cylinder(r, h, segments, rings)
 }
 
 /// Peak resident memory of this process so far, MiB (Linux; 0 elsewhere).

@@ -14,6 +14,33 @@ pub struct TriangleMesh {
 }
 
 impl TriangleMesh {
+    /// A closed cylinder standing on the origin (radius `r`, height `h`, m) of `segments` x `rings` side
+    /// quads split in two, plus two fans: 2 * segments * (rings + 1) triangles.
+    pub fn cylinder(r: f64, h: f64, segments: usize, rings: usize) -> TriangleMesh {
+        let mut mesh = TriangleMesh::default();
+        for j in 0..=rings {
+            for i in 0..segments {
+                let a = std::f64::consts::TAU * i as f64 / segments as f64;
+                mesh.vertices.push(Point3::new(r * a.cos(), r * a.sin(), h * j as f64 / rings as f64));
+            }
+        }
+        let ring = |i: usize, j: usize| (j * segments + i % segments) as u32;
+        for j in 0..rings {
+            for i in 0..segments {
+                mesh.triangles.push([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]);
+                mesh.triangles.push([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)]);
+            }
+        }
+        let bottom = mesh.vertices.len() as u32;
+        mesh.vertices.push(Point3::new(0.0, 0.0, 0.0));
+        mesh.vertices.push(Point3::new(0.0, 0.0, h));
+        for i in 0..segments {
+            mesh.triangles.push([bottom, ring(i + 1, 0), ring(i, 0)]);
+            mesh.triangles.push([bottom + 1, ring(i, rings), ring(i + 1, rings)]);
+        }
+        mesh
+    }
+
     /// The three corners of triangle `t`.
     pub fn corners(&self, t: usize) -> [Point3; 3] {
         let [a, b, c] = self.triangles[t];

@@ -51,12 +51,49 @@ pub fn intersects_convex(solid: &Solid, solid_pose: &Pose, shape: &dyn Shape, sh
     if !shape.compute_aabb(&shape_in_solid).intersects(&solid.aabb) {
         return false;
     }
-    if query::intersection_test(&Pose::identity(), &solid.query_mesh, &shape_in_solid, shape).unwrap_or(true) {
+    // The triangles the shape's oriented box may reach, not those its
+    // (axis-aligned, for a turned finger much larger) box reaches: a
+    // fine mesh has thousands of the latter near a hand that misses it.
+    let reach = OrientedBox::new(&shape.compute_local_aabb(), &shape_in_solid);
+    let mesh = &solid.query_mesh;
+    let mut near = mesh.bvh().leaves(|node| reach.may_overlap(&node.aabb()));
+    if near.any(|t| query::intersection_test(&Pose::identity(), &mesh.triangle(t), &shape_in_solid, shape).unwrap_or(true)) {
         return true;
     }
     // No triangle crossed: either apart, or one wholly inside the other.
     let centre = shape_in_solid * shape.compute_local_aabb().center();
     solid.contains_local(&centre) || shape.contains_point(&shape_in_solid, &solid.surface.vertices[0])
+}
+
+/// A box at a pose, for culling axis-aligned boxes: the separating-axis
+/// test on the face normals of both boxes. Conservative: it never says two
+/// overlapping boxes are apart (it may miss a separation along an edge axis).
+struct OrientedBox {
+    center: Point3,
+    /// The box's axes as columns (solid frame).
+    axes: crate::math::Mat3,
+    /// |axes|, element-wise.
+    abs_axes: crate::math::Mat3,
+    half: Vec3,
+}
+
+impl OrientedBox {
+    /// `local` (the shape's frame) placed at `pose`.
+    fn new(local: &parry3d_f64::bounding_volume::Aabb, pose: &Pose) -> OrientedBox {
+        let axes = pose.rotation.to_rotation_matrix().into_inner();
+        OrientedBox { center: pose * local.center(), axes, abs_axes: axes.abs(), half: local.half_extents() }
+    }
+
+    /// Whether the box may overlap `aabb` (same frame).
+    fn may_overlap(&self, aabb: &parry3d_f64::bounding_volume::Aabb) -> bool {
+        let d = aabb.center() - self.center;
+        let a = aabb.half_extents();
+        // The box's extent along the world axes, and the AABB's along the box's axes.
+        let along_world = self.abs_axes * self.half;
+        let along_box = self.abs_axes.transpose() * a;
+        let d_box = self.axes.transpose() * d;
+        (0..3).all(|i| d[i].abs() <= a[i] + along_world[i] && d_box[i].abs() <= self.half[i] + along_box[i])
+    }
 }
 
 /// Whether two solids at world poses overlap: their surfaces meet or one lies
@@ -70,4 +107,42 @@ pub fn solids_intersect(a: &Solid, pose_a: &Pose, b: &Solid, pose_b: &Pose) -> b
         return true;
     }
     a.contains_local(&(b_in_a * b.surface.vertices[0])) || b.contains_local(&(b_in_a.inverse() * a.surface.vertices[0]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Rotation;
+    use parry3d_f64::shape::Cuboid;
+
+    /// The test without the oriented-box culling: every triangle whose
+    /// axis-aligned box the shape's reaches (parry's composite test).
+    fn unculled(solid: &Solid, shape: &dyn Shape, pose: &Pose) -> bool {
+        query::intersection_test(&Pose::identity(), &solid.query_mesh, pose, shape).unwrap_or(true)
+            || solid.contains_local(&(pose * shape.compute_local_aabb().center()))
+            || shape.contains_point(pose, &solid.surface.vertices[0])
+    }
+
+    #[test]
+    fn culling_by_the_oriented_box_gives_the_same_answers_near_a_fine_cylinder() {
+        let mesh = crate::geometry::TriangleMesh::cylinder(0.020, 0.040, 120, 40);
+        let solid = Solid::from_mesh(mesh).expect("solid");
+        let mut rng = crate::random::Rng::new(11);
+        let (mut hits, mut misses) = (0, 0);
+        for _ in 0..3000 {
+            // Finger-like boxes turned at random, centred within 35 mm of the axis.
+            let half = Vec3::new(rng.range(0.002, 0.012), rng.range(0.002, 0.012), rng.range(0.001, 0.02));
+            let centre = Point3::new(rng.range(-0.035, 0.035), rng.range(-0.035, 0.035), rng.range(-0.01, 0.05));
+            let pose = Pose::from_parts(centre.into(), Rotation::from_scaled_axis(Vec3::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0), rng.range(-3.0, 3.0))));
+            let cuboid = Cuboid::new(half);
+            let culled = intersects_convex(&solid, &Pose::identity(), &cuboid, &pose);
+            assert_eq!(culled, unculled(&solid, &cuboid, &pose), "box {half:?} at {pose:?}");
+            if culled {
+                hits += 1;
+            } else {
+                misses += 1;
+            }
+        }
+        assert!(hits > 300 && misses > 300, "{hits} overlapping, {misses} apart: the sample must hold both");
+    }
 }
