@@ -12,7 +12,9 @@ use parry3d_f64::query::PointQueryWithLocation;
 /// (at most `spacing` apart), m: a one-sided Hausdorff distance from the
 /// pieces to the solid. 0 for exact boxes.
 pub fn distance_outside(solid: &super::Solid, spacing: f64) -> f64 {
-    solid.pieces.iter().map(|piece| hull_distance_outside(&piece.hull, &solid.query_mesh, spacing)).fold(0.0, f64::max)
+    use rayon::prelude::*;
+    // Each piece's samples are independent: one piece per thread at a time.
+    solid.pieces.par_iter().map(|piece| hull_distance_outside(&piece.hull, &solid.query_mesh, spacing)).reduce(|| 0.0, f64::max)
 }
 
 /// The largest distance outside the solid `mesh` (with pseudo-normals) of the
@@ -62,29 +64,30 @@ pub fn distance_inside(solid: &super::Solid, spacing: f64) -> f64 {
     use parry3d_f64::bounding_volume::Aabb;
     use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
     let bvh = Bvh::from_iter(BvhBuildStrategy::Binned, solid.pieces.iter().map(|p| p.aabb).enumerate());
+    use rayon::prelude::*;
     let reach = solid.aabb.extents().norm();
-    let mut worst: f64 = 0.0;
-    for t in 0..solid.surface.triangles.len() {
-        for p in triangle_samples(&solid.surface.corners(t), spacing) {
-            // Grow a search box around the point until a piece within its half size is found.
-            let mut r = spacing;
-            let nearest = loop {
-                let near = bvh
-                    .intersect_aabb(&Aabb::from_half_extents(p, crate::math::Vec3::repeat(r)))
-                    .map(|k| {
-                        let piece = &solid.pieces[k as usize];
-                        piece.shape.distance_to_point(&piece.local, &p, true)
-                    })
-                    .fold(f64::INFINITY, f64::min);
-                if near <= r || r > reach {
-                    break near;
-                }
-                r *= 2.0;
-            };
-            worst = worst.max(nearest);
+    // Grow a search box around the point until a piece within its half size is found.
+    let nearest_piece = |p: crate::math::Point3| {
+        let mut r = spacing;
+        loop {
+            let near = bvh
+                .intersect_aabb(&Aabb::from_half_extents(p, crate::math::Vec3::repeat(r)))
+                .map(|k| {
+                    let piece = &solid.pieces[k as usize];
+                    piece.shape.distance_to_point(&piece.local, &p, true)
+                })
+                .fold(f64::INFINITY, f64::min);
+            if near <= r || r > reach {
+                return near;
+            }
+            r *= 2.0;
         }
-    }
-    worst
+    };
+    // The surface's triangles are independent: in parallel, the largest kept.
+    (0..solid.surface.triangles.len())
+        .into_par_iter()
+        .map(|t| triangle_samples(&solid.surface.corners(t), spacing).into_iter().map(nearest_piece).fold(0.0, f64::max))
+        .reduce(|| 0.0, f64::max)
 }
 
 /// The pieces' total hull volume over the solid's volume, minus 1: the volume
