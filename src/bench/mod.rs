@@ -8,8 +8,7 @@ use crate::error::{Error, Result};
 use crate::grasp::{self, Gripper, Obstacles};
 use crate::math::{Pose, Rotation, Vec3};
 use crate::random::Rng;
-use crate::scene::{self, ContactGraph};
-use crate::sequence::{self, Search, SequenceOptions};
+use crate::scene;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -220,7 +219,7 @@ pub fn run(scenes: &Path, selection: &Selection) -> Result<BenchReport> {
         hand_collisions(scenes, &mut out)?;
     }
     if selection.runs("sequence") {
-        wall_sequences(&mut out)?;
+        sequence_search::subsets_vs_permutations(&mut out)?;
         sequence_search::scaling(&mut out)?;
         sequence_search::pyramid_json(&mut out)?;
     }
@@ -295,39 +294,6 @@ fn hand_collisions(scenes: &Path, out: &mut Measured) -> Result<()> {
     let problem = Problem::in_scene(&soma5.name, 0).part(&first.name);
     let run = RunRecord::new(name, "grasp::grasp_collision", problem, Some(seed), RunStatus::ExactSolution, seconds).with("queries", queries as f64).with("collide", hits as f64);
     out.push(Figure::new(name, queries as f64 / seconds, "queries/s", 50_000.0, "required rate (issue 3)", format!("{queries} queries, {hits} collide")), vec![run]);
-    Ok(())
-}
-
-/// Sequence search on the 10-brick wall: subsets (exact) vs permutations (the
-/// paper's Alg. 1, time-limited).
-fn wall_sequences(out: &mut Measured) -> Result<()> {
-    let wall = scene::load_str(&brick_wall_scene(), Path::new("wall10.toml"))?;
-    let contacts = ContactGraph::build(&wall);
-    let wall_sets = grasp::plan_scene(&wall, &Gripper::bundled(), 0, false);
-    let name = "sequence search, 10-brick wall, --search subsets";
-    let started = Instant::now();
-    let subsets = sequence::plan(&wall, &contacts, &wall_sets, SequenceOptions::default(), Search::Subsets, None)?;
-    let subsets_s = started.elapsed().as_secs_f64();
-    let note = format!("{} evaluations (bound n*2^(n-1) = 5120), {} optimal orders, best score {:.2}", subsets.evaluations, subsets.optimal_count, subsets.best);
-    out.push(Figure::new(name, subsets_s * 1e3, "ms", 2000.0, "budget (issue 4)", note), vec![sequence_search::sequence_run(name, "sequence subsets", &wall.name, subsets_s, &subsets)]);
-    let name = "sequence search, 10-brick wall, --search permutations";
-    let limit = 60.0;
-    let started = Instant::now();
-    let perm = sequence::plan(&wall, &contacts, &wall_sets, SequenceOptions::default(), Search::Permutations, Some(started + std::time::Duration::from_secs_f64(limit)));
-    let perm_s = started.elapsed().as_secs_f64();
-    let (note, run) = match perm {
-        Ok(p) => {
-            let agrees = p.optimal == subsets.optimal && p.optimal_count == subsets.optimal_count;
-            let note = format!("{} evaluations, {} optimal orders, agrees with subsets: {agrees}", p.evaluations, p.optimal_count);
-            (note, sequence_search::sequence_run(name, "sequence permutations", &wall.name, perm_s, &p).with("agrees_with_subsets", if agrees { 1.0 } else { 0.0 }))
-        }
-        Err(e) => {
-            let status = if e.to_string().contains("time limit") { RunStatus::Timeout } else { RunStatus::Error };
-            let run = RunRecord::new(name, "sequence permutations", Problem::in_scene(&wall.name, 0), None, status, perm_s).detail(Some(e.to_string()));
-            (format!("did not finish within {limit} s: {e}"), run)
-        }
-    };
-    out.push(Figure::new(name, perm_s * 1e3, "ms", subsets_s * 1e3, "the subsets search, same run", note), vec![run]);
     Ok(())
 }
 

@@ -1,6 +1,7 @@
-//! Benchmarks of the sequence search on brick walls of 10 to 30 parts: the
-//! best-first search against the exhaustive subset search in the same run,
-//! and the 15-brick pyramid through the whole `sequence --json` output.
+//! Benchmarks of the sequence search on brick walls: the subset search
+//! against the paper's Alg. 1 on 10 bricks, the best-first search against
+//! the subset search on 10 to 30, each in the same run, and the 15-brick
+//! pyramid through the whole `sequence --json` output.
 
 use super::{brick_wall, Figure, Measured, Problem, RunRecord, RunStatus};
 use crate::error::Result;
@@ -11,7 +12,7 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
-/// The walls: (rows, what they are).
+/// The walls' rows; the first is the 10-brick wall of [`super::brick_wall_scene`].
 const WALLS: [&[usize]; 4] = [&[4, 3, 2, 1], &[5, 4, 3, 2, 1], &[6, 5, 4, 3, 2], &[8, 7, 6, 5, 4]];
 
 /// A wall's scene with its contacts and grasps (seed 0).
@@ -35,6 +36,36 @@ impl Wall {
         let found = sequence::plan(&self.scene, &self.contacts, &self.grasps, SequenceOptions::default(), search, None)?;
         Ok((found, started.elapsed().as_secs_f64()))
     }
+}
+
+/// Sequence search on the 10-brick wall: subsets (exact) vs permutations (the
+/// paper's Alg. 1, time-limited).
+pub fn subsets_vs_permutations(out: &mut Measured) -> Result<()> {
+    let wall = Wall::new(WALLS[0])?;
+    let scene = &wall.scene.name;
+    let name = "sequence search, 10-brick wall, --search subsets";
+    let (subsets, subsets_s) = wall.search(Search::Subsets)?;
+    let note = format!("{} evaluations (bound n*2^(n-1) = 5120), {} optimal orders, best score {:.2}", subsets.evaluations, subsets.optimal_count, subsets.best);
+    out.push(Figure::new(name, subsets_s * 1e3, "ms", 2000.0, "budget (issue 4)", note), vec![sequence_run(name, "sequence subsets", scene, subsets_s, &subsets)]);
+    let name = "sequence search, 10-brick wall, --search permutations";
+    let limit = 60.0;
+    let started = Instant::now();
+    let perm = sequence::plan(&wall.scene, &wall.contacts, &wall.grasps, SequenceOptions::default(), Search::Permutations, Some(started + std::time::Duration::from_secs_f64(limit)));
+    let perm_s = started.elapsed().as_secs_f64();
+    let (note, run) = match perm {
+        Ok(p) => {
+            let agrees = p.optimal == subsets.optimal && p.optimal_count == subsets.optimal_count;
+            let note = format!("{} evaluations, {} optimal orders, agrees with subsets: {agrees}", p.evaluations, p.optimal_count);
+            (note, sequence_run(name, "sequence permutations", scene, perm_s, &p).with("agrees_with_subsets", f64::from(u8::from(agrees))))
+        }
+        Err(e) => {
+            let status = if e.to_string().contains("time limit") { RunStatus::Timeout } else { RunStatus::Error };
+            let run = RunRecord::new(name, "sequence permutations", Problem::in_scene(scene, 0), None, status, perm_s).detail(Some(e.to_string()));
+            (format!("did not finish within {limit} s: {e}"), run)
+        }
+    };
+    out.push(Figure::new(name, perm_s * 1e3, "ms", subsets_s * 1e3, "the subsets search, same run", note), vec![run]);
+    Ok(())
 }
 
 /// The record of a sequence search that returned `found`.
