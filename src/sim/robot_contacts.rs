@@ -17,8 +17,9 @@ use std::collections::{BTreeSet, HashMap};
 
 /// Watches the robot's contacts, sample by sample.
 pub struct RobotContactWatch {
-    /// The simulated joints (MJCF names) and the movable joint (model order) each sets.
-    joints: Vec<(String, usize)>,
+    /// The simulated joints (MJCF names), and the movable joint (model order) each sets.
+    joint_names: Vec<String>,
+    joint_slots: Vec<usize>,
     /// The robot's links by MuJoCo body name (link names).
     links: HashMap<String, usize>,
     /// Per hand side, its finger links.
@@ -43,12 +44,13 @@ impl RobotContactWatch {
     /// the others stay at `start` (model order).
     pub fn new(scene: &Scene, robot: &Robot, timings: &[StepTiming], marks: &[Marks], simulated: &[String], start: &[f64]) -> RobotContactWatch {
         let model = &robot.model;
-        let joints = simulated.iter().filter_map(|name| model.movable.iter().position(|&j| &model.joints[j].name == name).map(|i| (name.clone(), i))).collect();
+        let (joint_names, joint_slots) = simulated.iter().filter_map(|name| model.movable.iter().position(|&j| &model.joints[j].name == name).map(|i| (name.clone(), i))).unzip();
         let links = model.links.iter().enumerate().map(|(k, l)| (l.name.clone(), k)).collect();
         let fingers = robot.grippers.iter().map(|(side, names)| (side.clone(), model.joints.iter().filter(|j| names.contains(&j.name)).map(|j| j.child).collect())).collect();
         let holds = timings.iter().zip(marks).map(|(t, m)| (t.part, t.arm.clone(), (m.held.0, m.retreat.1))).collect();
         RobotContactWatch {
-            joints,
+            joint_names,
+            joint_slots,
             links,
             fingers,
             parts: scene.parts.iter().map(|p| (p.name.clone(), part_body(&p.name))).collect(),
@@ -75,8 +77,7 @@ impl RobotContactWatch {
                 }
             }
         }
-        let names: Vec<String> = self.joints.iter().map(|(n, _)| n.clone()).collect();
-        for ((_, slot), value) in self.joints.iter().zip(sim.joint_positions(&names)?) {
+        for (slot, value) in self.joint_slots.iter().zip(sim.joint_positions(&self.joint_names)?) {
             self.q[*slot] = value;
         }
         model.link_poses(&self.q, &mut self.poses);
