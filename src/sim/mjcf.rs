@@ -19,6 +19,18 @@ pub const ARM_KV: f64 = 60.0;
 pub const ARMATURE: f64 = 0.1;
 /// Finger position gain, N / m.
 pub const FINGER_KP: f64 = 3000.0;
+/// Finger joint damping, N s / m.
+pub const FINGER_DAMPING: f64 = 40.0;
+/// Reflected inertia of the hand's drive at each finger joint, kg: a
+/// parallel gripper moves its fingers through a geared motor and a linkage,
+/// so a finger is far heavier along its stroke than its own few grams. It
+/// also sets how hard a pad presses into what it holds: MuJoCo's soft
+/// contacts yield in proportion to the lighter body's inverse mass, and with
+/// 10 g a 20 N squeeze sank the pads 0.4-0.8 mm into a part, deeper than the
+/// 0.57 mm slabs of its inner boxes, whose box contacts then pushed along the
+/// face instead of across it (the plumber's block's base slid 3 mm in the
+/// hand). At 0.5 kg they stay within 0.05 mm of the surface.
+pub const FINGER_ARMATURE: f64 = 0.5;
 /// Finger force limit, N.
 pub const FINGER_FORCE: f64 = 20.0;
 
@@ -121,7 +133,7 @@ fn robot_body(robot: &Robot, q0: &[f64], link: usize, depth: usize, assets: &mut
                 let kind = if j.kind == JointKind::Prismatic { "slide" } else { "hinge" };
                 let finger = robot.grippers.values().flatten().any(|f| f == &j.name);
                 let range = if j.kind == JointKind::Continuous { String::new() } else { format!(r#" range="{} {}""#, j.lower, j.upper) };
-                let (damping, armature) = if finger { (40.0, 0.01) } else { (ARM_KV, ARMATURE) };
+                let (damping, armature) = if finger { (FINGER_DAMPING, FINGER_ARMATURE) } else { (ARM_KV, ARMATURE) };
                 let _ = writeln!(out, r#"{pad}  <joint name="{}" type="{kind}" axis="{} {} {}"{range} damping="{damping}" armature="{armature}"/>"#, j.name, a.x, a.y, a.z);
             }
         }
