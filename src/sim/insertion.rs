@@ -55,9 +55,14 @@ pub const MAX_TURN: f64 = 3.0 * std::f64::consts::PI / 180.0;
 /// in (the part is still clear of the assembly there).
 pub const BLEND_SHARE: f64 = 0.4;
 /// Share of the remaining lateral and tilt error of the part's pose that the
-/// tracking takes up per sample while the part touches nothing (a time
-/// constant of about ten samples, 0.1 s: slower than the joint servos).
-pub const TRACKING_GAIN: f64 = 0.1;
+/// tracking takes up per sample while the part touches nothing: a time
+/// constant of about three samples, 30 ms, twice the joint servos' own lag
+/// (60 / 4000 N m s/rad = 15 ms). Faster is unstable with that lag (at 0.5
+/// the switch's base lands 0.67 mm off); slower misses the arm's lateral lag
+/// in the insertion's final deceleration, the 50 ms before a part lands (at
+/// 0.1, a time constant of 0.1 s, the switch's capacitors landed 0.2 mm
+/// beside where they were tracked to; docs/motion.md).
+pub const TRACKING_GAIN: f64 = 0.3;
 /// Contact force on the part above which the tracking stops for good (the
 /// part has reached the assembly; from there on the arm is stiff laterally), N.
 pub const TRACKING_CONTACT: f64 = 0.5;
