@@ -103,8 +103,9 @@ fn a_slider_under_a_roof_starts_its_insertion_where_it_has_cleared_the_roof_and_
     let insert = step["segments"].as_array().unwrap().iter().find(|s| s["kind"] == "insert").expect("an insert segment");
     let waypoints = insert["waypoints"].as_u64().unwrap();
     assert!(waypoints > 70, "a 130 mm line at 1.8 mm steps has over 70 waypoints: {waypoints}");
-    // It reaches the simulation (which does not verify it yet: issue #14;
-    // the slider's front edge meets the slab's edge head-on, and pushed
-    // through a 60 mm zero-clearance slot it wedges and drags the base).
+    // It reaches the simulation, which does not verify it yet (issue #14):
+    // its front edge meets the slab's and the roof's edges head-on, it is
+    // pinched pitched 0.1-0.17 degrees in the zero-height slot, and it drags
+    // the free base along the table (docs/motion.md, "What it cannot absorb").
     assert!(plan["simulation"]["steps"].as_array().is_some_and(|s| s.len() == 2), "{}", plan["simulation"]);
 }

@@ -233,6 +233,13 @@ fn every_seed_scene_plans_end_to_end_and_verifies_in_simulation() {
         assert_eq!(plan["simulation"]["success"], Value::Bool(true), "{scene}");
         for step in array(&plan["simulation"], "steps") {
             assert!(step["position_error_mm"].as_f64().unwrap() <= 2.0, "{scene}: {step}");
+            // Where the parts land, not only within the 2 mm criterion: the
+            // insertion's tracking takes up the arm's lateral lag in its final
+            // deceleration (0.09-0.23 mm on these scenes; with a tracking time
+            // constant of 0.1 s the switch's capacitors landed 0.31-0.32 mm
+            // off and its button 0.44 mm; docs/motion.md).
+            assert!(step["position_error_mm"].as_f64().unwrap() <= 0.3, "{scene}: {step}");
+            assert!(step["orientation_error_deg"].as_f64().unwrap() <= 0.1, "{scene}: {step}");
             assert!(array(step, "transfer_contacts").is_empty(), "{scene}: a part touched something in the air: {step}");
             assert!(array(step, "robot_contacts").is_empty(), "{scene}: the robot touched a part it does not hold, or itself: {step}");
         }
