@@ -3,7 +3,9 @@
 //! insertion distances, and a slider pushed under a long roof that the motion
 //! planner plans because its insertion starts where it has cleared the roof
 //! (with a fixed 50 mm starting offset the slider still touched the roof and
-//! the slab there, and every IK solution of the pre-insert pose collided).
+//! the slab there, and every IK solution of the pre-insert pose collided),
+//! and that slides home in MuJoCo at zero clearance, into a free base and
+//! into one held by a fixture.
 
 use crate::common::*;
 use kumitate::geometry::clearing::clearing_distance;
@@ -77,16 +79,42 @@ fn slider_scene_text() -> String {
     )
 }
 
-#[test]
-fn a_slider_under_a_roof_starts_its_insertion_where_it_has_cleared_the_roof_and_is_planned() {
-    let dir = scratch("slider_under_roof");
+/// Plans the slider scene (`fixed` puts the base in a fixture) and returns
+/// plan.json and kumitate's status.
+fn plan_slider(name: &str, fixed: bool) -> (Value, std::process::ExitStatus, String) {
+    let dir = scratch(name);
     let scene = dir.join("slider.toml");
-    std::fs::write(&scene, slider_scene_text()).unwrap();
-    let out_dir = scratch_path("slider_under_roof_out");
+    let mut text = slider_scene_text();
+    if fixed {
+        text = text.replacen("density = 2700.0\n", "density = 2700.0\nfixed = true\n", 1);
+    }
+    std::fs::write(&scene, text).unwrap();
+    let out_dir = scratch_path(&format!("{name}_out"));
     let out = Command::new(env!("CARGO_BIN_EXE_kumitate")).args(["plan", scene.to_str().unwrap(), "-o", out_dir.to_str().unwrap(), "--quiet"]).output().expect("run kumitate");
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(!stderr.contains("no order could be executed"), "the motion planner gave up: {stderr}");
     let plan: Value = serde_json::from_str(&std::fs::read_to_string(out_dir.join("plan.json")).unwrap()).unwrap();
+    (plan, out.status, stderr)
+}
+
+/// The slider's long slide at zero clearance verifies: within 2 mm and 2
+/// degrees, on the slab, against the block (the final contact state), the
+/// base where it was, and no harder than the force limit.
+fn assert_slid_home(plan: &Value, status: std::process::ExitStatus, stderr: &str) {
+    assert!(status.success(), "exit {:?}: {stderr}", status.code());
+    let sim = &plan["simulation"];
+    assert_eq!(sim["success"], Value::Bool(true), "{sim}");
+    let slider = sim["steps"].as_array().and_then(|s| s.iter().find(|v| v["part"] == "slider")).expect("the slider's verdict");
+    assert!(slider["position_error_mm"].as_f64().unwrap() <= 2.0 && slider["orientation_error_deg"].as_f64().unwrap() <= 2.0, "{slider}");
+    assert_eq!(slider["contacts_ok"], Value::Bool(true), "{slider}");
+    assert!(slider["disturbed"].as_array().is_some_and(|d| d.is_empty()), "the base was dragged: {slider}");
+    let insertion = &slider["insertion"];
+    assert!(insertion["peak_contact_force_n"].as_f64().unwrap() < kumitate::sim::insertion::FORCE_LIMIT, "it slid, it was not pushed through: {insertion}");
+}
+
+#[test]
+fn a_slider_under_a_roof_starts_its_insertion_where_it_has_cleared_the_roof_and_slides_home() {
+    let (plan, status, stderr) = plan_slider("slider_under_roof", false);
     assert_eq!(plan["order"], serde_json::json!(["base", "slider"]));
     let best = &plan["sequence"]["orders"][0];
     let direction = &best["directions"][1];
@@ -103,9 +131,18 @@ fn a_slider_under_a_roof_starts_its_insertion_where_it_has_cleared_the_roof_and_
     let insert = step["segments"].as_array().unwrap().iter().find(|s| s["kind"] == "insert").expect("an insert segment");
     let waypoints = insert["waypoints"].as_u64().unwrap();
     assert!(waypoints > 70, "a 130 mm line at 1.8 mm steps has over 70 waypoints: {waypoints}");
-    // It reaches the simulation, which does not verify it yet (issue #14):
-    // its front edge meets the slab's and the roof's edges head-on, it is
-    // pinched pitched 0.1-0.17 degrees in the zero-height slot, and it drags
-    // the free base along the table (docs/motion.md, "What it cannot absorb").
-    assert!(plan["simulation"]["steps"].as_array().is_some_and(|s| s.len() == 2), "{}", plan["simulation"]);
+    // And it slides home in the simulation, the base standing free on the
+    // table: carried along the slot's axis at its height (the correction
+    // complete before it enters, roll tracked too), and past the flush
+    // edges by the parts' 20 um sliding fit (docs/motion.md).
+    assert_slid_home(&plan, status, &stderr);
+}
+
+#[test]
+fn the_slider_slides_home_into_a_base_held_by_a_fixture() {
+    // The same slot, rigid: before the sliding fit the slider wedged 45 mm in
+    // (47 N, the back-off at its cap).
+    let (plan, status, stderr) = plan_slider("slider_fixed", true);
+    assert_eq!(plan["order"], serde_json::json!(["base", "slider"]));
+    assert_slid_home(&plan, status, &stderr);
 }

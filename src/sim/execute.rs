@@ -6,7 +6,7 @@
 //! rest on ([`super::seated`]), whether it stays put, and whether earlier
 //! parts moved.
 
-use super::insertion::{corrected_end, joint_targets, Insertion, InsertionReport, Observation, Reference, Spans};
+use super::insertion::{corrected_end, joint_targets, Insertion, InsertionReport, Observation, PlannedLine, Reference, Spans};
 use super::mjcf::{actuated_joints, part_body, write_mjcf, ARM_KP, ARM_KV, ASLEEP_MASKS};
 use super::robot_contacts::RobotContactWatch;
 use super::schedule::{Marks, Moment, Schedule};
@@ -482,7 +482,8 @@ impl<'a> Execution<'a> {
             }
         }
         let spans = Spans { insert: m.insert, retreat: m.retreat };
-        self.insertion = Some(Insertion::new(s, arm, spans, (&start, &end), (&target, &grip), corrections));
+        let line = PlannedLine { tcp_start: start, tcp_end: end, goal: part.goal, clear: self.scene.planner.starting_offset };
+        self.insertion = Some(Insertion::new(s, arm, spans, &line, (&target, &grip), corrections));
         Ok(())
     }
 

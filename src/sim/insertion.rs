@@ -16,8 +16,11 @@
 //!   should go given what the robot observes at the insertion's start: the
 //!   placed parts the inserted part mates with (their poses against their
 //!   goals) and the part in the hand (its pose in the TCP frame against the
-//!   planned grasp). It is blended in over the first [`BLEND_SHARE`] of the
-//!   insertion's length, kept through the release, and faded out along the
+//!   planned grasp). The corrected line runs along the insertion axis as the
+//!   mating parts are observed (turned with them, not with the grasp's
+//!   error, which only turns the hand). It is blended in over the first
+//!   [`BLEND_SHARE`] of the stretch of the line where the part is clear of
+//!   the assembly, kept through the release, and faded out along the
 //!   retreat. A component above 2 mm or 2 degrees is not applied: it is the
 //!   failure of the step that left it (reported, not hidden).
 //! - The compliance is an admittance on the contact wrench MuJoCo reports on
@@ -51,11 +54,17 @@ pub const TURN_ADMITTANCE: f64 = 0.01;
 pub const TORQUE_DEADBAND: f64 = 0.01;
 /// Largest turn about the axis, rad (3 degrees).
 pub const MAX_TURN: f64 = 3.0 * std::f64::consts::PI / 180.0;
-/// The share of the insertion's length over which the correction is blended
-/// in (the part is still clear of the assembly there).
+/// The share of the insertion's clear stretch (its first `starting_offset`,
+/// or all of it when shorter: the planner starts every insertion that far
+/// beyond where the part stops touching the assembly) over which the
+/// correction is blended in, so that it is complete before the part can
+/// touch anything. (A share of the whole line was wrong for a long slide:
+/// the slider under its roof entered the slot at 38 % of its 130 mm line,
+/// the correction still coming in.)
 pub const BLEND_SHARE: f64 = 0.4;
-/// Share of the remaining lateral and tilt error of the part's pose that the
-/// tracking takes up per sample while the part touches nothing: a time
+/// Share of the remaining error of the part's pose (across the axis, and in
+/// every rotation) that the tracking takes up per sample while the part
+/// touches nothing: a time
 /// constant of about three samples, 30 ms, twice the joint servos' own lag
 /// (60 / 4000 N m s/rad = 15 ms). Faster is unstable with that lag (at 0.5
 /// the switch's base lands 0.67 mm off); slower misses the arm's lateral lag
@@ -125,8 +134,8 @@ pub struct InsertionReport {
     /// Largest turn of the commanded TCP about the axis, degrees.
     pub largest_turn_deg: f64,
     /// What the tracking of the part's observed pose added to the TCP
-    /// while the part was clear of everything (lateral and tilt, not along
-    /// or about the axis), mm and degrees, when it stopped.
+    /// while the part was clear of everything (across the axis, not along
+    /// it; every rotation), mm and degrees, when it stopped.
     pub tracking_mm: f64,
     /// See `tracking_mm`.
     pub tracking_deg: f64,
@@ -219,11 +228,16 @@ pub(super) struct Insertion {
     start: Vec3,
     /// Planned length of the insertion, m.
     length: f64,
+    /// Travel along the line over which the correction is blended in, m.
+    blend: f64,
     /// Planned TCP position at the insertion's end: the correction's pivot.
     pivot: Vec3,
-    /// The correction: a translation (m) and a rotation vector about the pivot (rad), world.
+    /// The correction: a translation (m) and a rotation vector of the TCP
+    /// (rad), world; and the rotation vector that turns the line about the
+    /// pivot (the mating parts' observed turn, rad).
     shift: Vec3,
     turn: Vec3,
+    line_turn: Vec3,
     /// The compliance: back-off along the axis (m) and turn about it (rad).
     backoff: f64,
     twist: f64,
@@ -240,17 +254,32 @@ pub(super) struct Insertion {
     pub report: InsertionReport,
 }
 
+/// A planned insertion line (world poses).
+pub(super) struct PlannedLine {
+    /// The TCP at the line's start and end.
+    pub tcp_start: Pose,
+    pub tcp_end: Pose,
+    /// The part's goal.
+    pub goal: Pose,
+    /// How far from its start the part is sure to be clear of the assembly
+    /// (the scene's starting offset), m.
+    pub clear: f64,
+}
+
 impl Insertion {
-    /// An insertion from the planned TCP poses at its start and end (world),
-    /// the corrected end and the corrections behind it.
-    /// `target` and `grip` are [`corrected_end`]'s.
-    pub fn new(step: usize, arm: usize, spans: Spans, planned: (&Pose, &Pose), (target, grip): (&Pose, &Pose), corrections: Vec<Correction>) -> Insertion {
-        let (start, end) = (planned.0.translation.vector, planned.1.translation.vector);
+    /// An insertion along its planned line, the corrected end and the
+    /// corrections behind it. `target` and `grip` are [`corrected_end`]'s.
+    pub fn new(step: usize, arm: usize, spans: Spans, planned: &PlannedLine, (target, grip): (&Pose, &Pose), corrections: Vec<Correction>) -> Insertion {
+        let (start, end) = (planned.tcp_start.translation.vector, planned.tcp_end.translation.vector);
         let line = start - end;
         let length = line.norm();
         let axis = if length > 1e-9 { line / length } else { Vec3::z() };
+        let blend = (BLEND_SHARE * length.min(planned.clear)).max(1e-4);
         let shift = target.translation.vector - end;
-        let turn = (target.rotation * planned.1.rotation.inverse()).scaled_axis();
+        let turn = (target.rotation * planned.tcp_end.rotation.inverse()).scaled_axis();
+        // The part's target against its goal: the mates' turn alone (the
+        // grasp's error cancels out of target * grip).
+        let line_turn = ((target * grip).rotation * planned.goal.rotation.inverse()).scaled_axis();
         let report = InsertionReport {
             corrections,
             tcp_correction_mm: round9(shift.norm() * 1e3),
@@ -266,7 +295,7 @@ impl Insertion {
         let tracking = (Vec3::zeros(), Vec3::zeros());
         // A grasp off by more than the limit is not corrected, by tracking either.
         let touched = report.corrections.iter().any(|c| c.reference == Reference::Grasp && !c.applied);
-        Insertion { step, arm, spans, axis, start, length, pivot: end, shift, turn, backoff: 0.0, twist: 0.0, last_nominal: None, grip: *grip, tracking, touched, last_desired: None, report }
+        Insertion { step, arm, spans, axis, start, length, blend, pivot: end, shift, turn, line_turn, backoff: 0.0, twist: 0.0, last_nominal: None, grip: *grip, tracking, touched, last_desired: None, report }
     }
 
     /// Whether sample `i` is the insertion's (its force is sensed).
@@ -288,8 +317,10 @@ impl Insertion {
             return 0.0;
         }
         if i <= s1 {
-            let progress = if self.length > 1e-4 { (self.start - nominal).dot(&self.axis) / self.length } else { (i - s0) as f64 / (s1 - s0).max(1) as f64 };
-            return smoothstep(progress / BLEND_SHARE);
+            if self.length <= 1e-4 {
+                return smoothstep((i - s0) as f64 / (s1 - s0).max(1) as f64 / BLEND_SHARE);
+            }
+            return smoothstep((self.start - nominal).dot(&self.axis) / self.blend);
         }
         self.retreat_weight(i)
     }
@@ -307,7 +338,7 @@ impl Insertion {
     /// the part, the part at `part`, the TCP at `tcp` and the planned TCP at
     /// `nominal` (world), `dt` s since the last sample.
     pub fn sense(&mut self, i: usize, wrench: &Wrench, part: &Pose, tcp: &Vec3, nominal: &Vec3, dt: f64) {
-        self.track(wrench, part);
+        self.track(wrench, part, tcp);
         let part_origin = &part.translation.vector;
         let axial = wrench.force.dot(&self.axis);
         let advance = self.last_nominal.map(|last| (last - nominal).dot(&self.axis).max(0.0)).unwrap_or(0.0);
@@ -335,16 +366,23 @@ impl Insertion {
         }
     }
 
-    /// The tracking of the part's pose while it touches nothing: the lateral
-    /// and tilt error between where the last command should have put the part
-    /// and where it is, taken up a share at a time.
-    fn track(&mut self, wrench: &Wrench, part: &Pose) {
+    /// The tracking of the part's pose while it touches nothing: the error
+    /// between where the last command should have put the part and where it
+    /// is, taken up a share at a time: every rotation (about the axis too: a
+    /// slider's roll decides whether its edges pass a flush slot's), and the
+    /// translation across the axis (along it the plan advances) that moves
+    /// the part's origin where it should be once the hand has turned about
+    /// the TCP (`tcp`, world).
+    fn track(&mut self, wrench: &Wrench, part: &Pose, tcp: &Vec3) {
         self.touched = self.touched || wrench.force.norm() > TRACKING_CONTACT;
         let Some(desired) = self.last_desired.filter(|_| !self.touched) else { return };
         let expected = desired * self.grip;
-        let lateral = |v: Vec3| v - self.axis * v.dot(&self.axis);
-        let dp = lateral(expected.translation.vector - part.translation.vector);
-        let dr = lateral((expected.rotation * part.rotation.inverse()).scaled_axis());
+        let dr = (expected.rotation * part.rotation.inverse()).scaled_axis();
+        let origin = part.translation.vector;
+        // Turning the hand by dr about the TCP moves the part's origin by
+        // dr x (origin - tcp): take that out of the translation.
+        let dp = expected.translation.vector - origin + dr.cross(&(tcp - origin));
+        let dp = dp - self.axis * dp.dot(&self.axis);
         let (t, r) = &mut self.tracking;
         *t += dp * TRACKING_GAIN;
         *r += dr * TRACKING_GAIN;
@@ -360,7 +398,7 @@ impl Insertion {
         let a = self.correction_weight(i, &p);
         let b = self.retreat_weight(i);
         let rot = Rotation::from_scaled_axis(self.turn * a);
-        let corrected = self.pivot + self.shift * a + rot * (p - self.pivot);
+        let corrected = self.pivot + self.shift * a + Rotation::from_scaled_axis(self.line_turn * a) * (p - self.pivot);
         let twist = Rotation::from_scaled_axis(self.axis * (self.twist * b));
         let desired = Pose::from_parts((corrected + self.axis * (self.backoff * b)).into(), twist * rot * nominal.rotation);
         self.last_desired = Some(desired);

@@ -38,6 +38,17 @@ pub const ROBOT_BIT: i32 = 4;
 pub const ASLEEP_BIT: i32 = 8;
 /// contype and conaffinity of a sleeping part's geoms.
 pub const ASLEEP_MASKS: (i32, i32) = (ASLEEP_BIT, PART_BIT | ROBOT_BIT);
+/// The sliding fit of parts against parts, m: their contacts act from this
+/// depth on, so a nominal zero clearance between two parts is a fit with
+/// this much play. Without it a part carried flush into a slot of its own
+/// height met the slot's edges corner to corner (box-box contacts 45 degrees
+/// to the slide, 20-40 N) and jammed, however exactly it was carried (within
+/// 1 um and 0.001 degrees); 10 um was not enough, 20 um is (the slider of
+/// tests/clearing.rs). The price: a part resting on a part sits 20 um lower.
+/// Parts' geoms get it as MuJoCo's `gap` (contacts deeper than margin - gap
+/// count), the table and the finger pads as `margin`, which MuJoCo takes as
+/// the larger of the pair's: their contacts with parts act at zero depth.
+pub const SLIDING_FIT: f64 = 2e-5;
 
 /// The room MuJoCo gets for contacts and constraint rows (`<size nconmax njmax>`).
 struct ContactRoom {
@@ -141,7 +152,7 @@ fn link_geoms(robot: &Robot, link: usize, pad: &str, assets: &mut String, out: &
     // patch (MuJoCo takes the larger coefficient of the two geoms in contact).
     let is_finger = m.joints.iter().any(|j| j.child == link && robot.grippers.values().flatten().any(|f| f == &j.name));
     let class = if is_finger {
-        format!(r#"contype="{ROBOT_BIT}" conaffinity="0" priority="1" friction="1 0.02 0.0001" solref="0.005 1" rgba="0.3 0.3 0.3 1""#)
+        format!(r#"contype="{ROBOT_BIT}" conaffinity="0" priority="1" friction="1 0.02 0.0001" solref="0.005 1" margin="{SLIDING_FIT}" rgba="0.3 0.3 0.3 1""#)
     } else {
         format!(r#"contype="{ROBOT_BIT}" conaffinity="0" rgba="0.8 0.8 0.85 1""#)
     };
@@ -201,7 +212,7 @@ fn part_xml(p: &crate::scene::Part, assets: &mut String, body: &mut String) {
                 format!(r#"type="mesh" mesh="{name}""#)
             }
         };
-        let _ = writeln!(body, r#"      <geom name="{name}" {shape} contype="{PART_BIT}" conaffinity="{}" rgba="{rgba}"/>"#, TABLE_BIT | PART_BIT | ROBOT_BIT);
+        let _ = writeln!(body, r#"      <geom name="{name}" {shape} contype="{PART_BIT}" conaffinity="{}" gap="{SLIDING_FIT}" rgba="{rgba}"/>"#, TABLE_BIT | PART_BIT | ROBOT_BIT);
     }
     let _ = writeln!(body, "    </body>");
 }
@@ -258,7 +269,7 @@ fn document(scene: &Scene, robot: &Robot, q0: &[f64], assets: &str, body: &str) 
     <geom name="floor" type="plane" pos="0 0 {floor}" size="3 3 0.1" rgba="0.9 0.9 0.9 1" contype="0" conaffinity="0"/>
     <!-- The table top as a plane (its collision is unbounded, its picture the table's size):
          plane-convex contacts are exact and much cheaper than box-mesh ones. -->
-    <geom name="table" type="plane" pos="{tx} {ty} {tz}" size="{hx} {hy} 0.1" rgba="0.75 0.6 0.45 1" contype="{TABLE_BIT}" conaffinity="0"/>
+    <geom name="table" type="plane" pos="{tx} {ty} {tz}" size="{hx} {hy} 0.1" rgba="0.75 0.6 0.45 1" contype="{TABLE_BIT}" conaffinity="0" margin="{SLIDING_FIT}"/>
     <geom name="table_body" type="box" pos="{tx} {ty} {tb}" size="{hx} {hy} 0.025" rgba="0.7 0.55 0.4 1" contype="0" conaffinity="0"/>
 {body}  </worldbody>
   <equality>
