@@ -39,8 +39,8 @@ pub const ASLEEP_BIT: i32 = 8;
 /// contype and conaffinity of a sleeping part's geoms.
 pub const ASLEEP_MASKS: (i32, i32) = (ASLEEP_BIT, PART_BIT | ROBOT_BIT);
 /// The sliding fit of parts against parts, m: their contacts act from this
-/// depth on, so a nominal zero clearance between two parts is a fit with
-/// this much play. Without it a part carried flush into a slot of its own
+/// depth on, so a nominal zero clearance between two parts is a fit with up
+/// to this much play a side. Without it a part carried flush into a slot of its own
 /// height met the slot's edges corner to corner (box-box contacts 45 degrees
 /// to the slide, 20-40 N) and jammed, however exactly it was carried (within
 /// 1 um and 0.001 degrees); 10 um was not enough, 20 um is (the slider of
