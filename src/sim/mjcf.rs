@@ -29,8 +29,9 @@ pub const FINGER_DAMPING: f64 = 40.0;
 /// 10 g a 20 N squeeze sank the pads 0.4-0.8 mm into a part, deeper than the
 /// 0.57 mm slabs of its inner boxes, whose box contacts then pushed along the
 /// face instead of across it (the plumber's block's base slid 3 mm in the
-/// hand). At 0.5 kg they stay within 0.05 mm of the surface.
-pub const FINGER_ARMATURE: f64 = 0.5;
+/// hand). At 0.3 kg they stay within 0.05 mm of the surface (0.1 to 1 kg
+/// all hold the base; 0.3 lands the switch's button nearest its goal).
+pub const FINGER_ARMATURE: f64 = 0.3;
 /// Finger force limit, N.
 pub const FINGER_FORCE: f64 = 20.0;
 
@@ -58,8 +59,11 @@ pub const ASLEEP_MASKS: (i32, i32) = (ASLEEP_BIT, PART_BIT | ROBOT_BIT);
 /// 1 um and 0.001 degrees); 10 um was not enough, 20 um is (the slider of
 /// tests/clearing.rs). The price: a part resting on a part sits 20 um lower.
 /// Parts' geoms get it as MuJoCo's `gap` (contacts deeper than margin - gap
-/// count), the table and the finger pads as `margin`, which MuJoCo takes as
-/// the larger of the pair's: their contacts with parts act at zero depth.
+/// count), the table as `margin`, which MuJoCo takes as the larger of the
+/// pair's: its contacts with parts act at zero depth. The finger pads get no
+/// margin, so a pad acts 20 um deep: with the margin, box-box contacts
+/// generated within it let the plumber's block's base slide 6.7 mm in the
+/// hand as the lift ended (0.09 mm without).
 pub const SLIDING_FIT: f64 = 2e-5;
 
 /// The room MuJoCo gets for contacts and constraint rows (`<size nconmax njmax>`).
@@ -164,7 +168,7 @@ fn link_geoms(robot: &Robot, link: usize, pad: &str, assets: &mut String, out: &
     // patch (MuJoCo takes the larger coefficient of the two geoms in contact).
     let is_finger = m.joints.iter().any(|j| j.child == link && robot.grippers.values().flatten().any(|f| f == &j.name));
     let class = if is_finger {
-        format!(r#"contype="{ROBOT_BIT}" conaffinity="0" priority="1" friction="1 0.02 0.0001" solref="0.005 1" margin="{SLIDING_FIT}" rgba="0.3 0.3 0.3 1""#)
+        format!(r#"contype="{ROBOT_BIT}" conaffinity="0" priority="1" friction="1 0.02 0.0001" solref="0.005 1" rgba="0.3 0.3 0.3 1""#)
     } else {
         format!(r#"contype="{ROBOT_BIT}" conaffinity="0" rgba="0.8 0.8 0.85 1""#)
     };
