@@ -172,6 +172,11 @@ enum Command {
         /// where the blend is collision-free, time-optimal) or stop (at every vertex).
         #[arg(long, default_value = "blend", value_name = "stop|blend")]
         timing: String,
+        /// How the arms share the work: parallel (both at once: the next
+        /// pick overlaps the previous insertion, the waist held while both
+        /// move) or sequential (one arm at a time).
+        #[arg(long, default_value = "parallel", value_name = "parallel|sequential")]
+        schedule: String,
         /// Plan for this robot instead of the scene's [robot] model: a bundled
         /// robot's name (nextage, ur5e_cell) or a robot.toml.
         #[arg(long, value_name = "NAME|ROBOT.TOML")]
@@ -309,6 +314,7 @@ struct PlanArgs<'a> {
     out: Option<PathBuf>,
     planner: &'a str,
     timing: &'a str,
+    schedule: &'a str,
     robot: Option<&'a str>,
     search: SequenceArgs,
     render: bool,
@@ -321,11 +327,12 @@ fn run_plan(scene: &std::path::Path, args: PlanArgs) -> Result<ExitCode, Error> 
     configure_threads(args.common)?;
     let planner: kumitate::motion::Planner = args.planner.parse().map_err(Error::Usage)?;
     let timing: kumitate::motion::totg::Timing = args.timing.parse().map_err(Error::Usage)?;
+    let schedule: kumitate::motion::overlap::ScheduleMode = args.schedule.parse().map_err(Error::Usage)?;
     let options = kumitate::pipeline::PipelineOptions {
         seed: args.common.seed,
         use_cache: !args.common.no_cache,
         sequence: args.search.stage(),
-        steps: kumitate::motion::steps::StepOptions { planner, timing, seed: args.common.seed, ..Default::default() },
+        steps: kumitate::motion::steps::StepOptions { planner, timing, schedule, seed: args.common.seed, ..Default::default() },
         verbose: !args.common.quiet,
         render: args.render,
         time_limit,
@@ -360,11 +367,11 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         Command::Grasps { scene, part, json, out, common } => grasps(&scene, part.as_deref(), json, out.as_deref(), &common),
         Command::Robot { model, check: true, out, .. } => robot_check(model, out),
         Command::Robot { model, fk, json, .. } => robot(model, fk.as_deref(), json),
-        Command::Plan { scene, out, planner, timing, robot, search, render, time_limit, common } => run_plan(&scene, PlanArgs { out, planner: &planner, timing: &timing, robot: robot.as_deref(), search, render, time_limit, common: &common }),
+        Command::Plan { scene, out, planner, timing, schedule, robot, search, render, time_limit, common } => run_plan(&scene, PlanArgs { out, planner: &planner, timing: &timing, schedule: &schedule, robot: robot.as_deref(), search, render, time_limit, common: &common }),
         Command::Simulate { plan, render, json, time_limit } => simulate(&plan, render, json, time_limit),
         Command::Demo { search, robot, render, time_limit, common } => {
             let scene = bundled_scenes()?.join("switch.toml");
-            run_plan(&scene, PlanArgs { out: None, planner: "RRTConnect", timing: "blend", robot: robot.as_deref(), search, render, time_limit, common: &common })
+            run_plan(&scene, PlanArgs { out: None, planner: "RRTConnect", timing: "blend", schedule: "parallel", robot: robot.as_deref(), search, render, time_limit, common: &common })
         }
         Command::Bench { json, out, scenes, only } => bench(json, out, scenes, only.as_deref()),
         Command::Sequence { scene, json, out, search, time_limit, common } => sequence(&scene, json, out.as_deref(), search, time_limit, &common),

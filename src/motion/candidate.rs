@@ -30,6 +30,17 @@ pub(super) struct Candidate<'a> {
     pub placed: &'a [usize],
     pub waiting: &'a [usize],
     pub q_now: &'a [f64],
+    /// Parallel scheduling ([`super::overlap`]): the arm group without the
+    /// joints it shares with the other arm (the waist), which moves in every
+    /// IK problem and path of the step but the pre-insert pose and the
+    /// transfer; the shared joints stay where `q_now` has them until the
+    /// transfer and where the pre-insert pose has them after it, so that the
+    /// other arm can move meanwhile. `None`: the whole group everywhere.
+    pub locked: Option<&'a Arm>,
+    /// Where the step's last transit goes: the robot's home (`true`), or the
+    /// arm's home joints with the shared joints kept (`false`, parallel
+    /// steps before the last).
+    pub home_all: bool,
 }
 
 /// The hand of one step: its finger joints (configuration indices) and links,
@@ -77,18 +88,19 @@ pub(super) fn plan_step(c: &Context, cand: &Candidate) -> Outcome<PlannedStep> {
     let grasp = &c.grasps[cand.part].grasps[cand.grasp_id];
     let hand = Fingers::of(c, cand.arm, grasp.width);
     let upright = match plan_with_tcp(c, cand, &grasp.tcp, &hand) {
-        Ok(planned) => return Ok(step(cand, false, grasp.tcp, planned)),
+        Ok(planned) => return Ok(step(c, cand, &hand, false, grasp.tcp, planned)),
         Err(e) => e,
     };
     let turned_tcp = grasp.tcp * flip();
     match plan_with_tcp(c, cand, &turned_tcp, &hand) {
-        Ok(planned) => Ok(step(cand, true, turned_tcp, planned)),
+        Ok(planned) => Ok(step(c, cand, &hand, true, turned_tcp, planned)),
         Err(turned) => Err(StepFailure::BothTurns { upright: Box::new(upright), turned: Box::new(turned) }),
     }
 }
 
-fn step(cand: &Candidate, flipped: bool, tcp: Pose, (configurations, segments, ik): (KeyConfigurations, Vec<Segment>, IkStats)) -> PlannedStep {
-    PlannedStep { part: cand.part, arm: cand.arm.name.clone(), grasp_id: cand.grasp_id, flipped, tcp_in_part: tcp, direction: cand.direction, configurations, segments, ik }
+fn step(c: &Context, cand: &Candidate, hand: &Fingers, flipped: bool, tcp: Pose, (configurations, segments, ik): (KeyConfigurations, Vec<Segment>, IkStats)) -> PlannedStep {
+    let carried = Some(super::overlap::Carried(Worlds::held(c, cand, &tcp, hand)));
+    PlannedStep { part: cand.part, arm: cand.arm.name.clone(), grasp_id: cand.grasp_id, flipped, tcp_in_part: tcp, direction: cand.direction, configurations, segments, ik, carried }
 }
 
 /// The TCP's key poses of a step, world frame.
@@ -156,8 +168,13 @@ impl Worlds {
             list.extend(extra.map(|pose| (cand.part, pose)));
             Arc::new(world_obstacles(c, &list))
         };
-        let attached = Attached { name: p.name.clone(), link: cand.arm.tcp_link, pose_in_link: tcp.inverse(), solid: p.solid.clone(), allowed_links: hand.links.clone() };
-        Worlds { with_part: with(Some(p.start)), without_part: with(None), after: with(Some(p.goal)), attached }
+        Worlds { with_part: with(Some(p.start)), without_part: with(None), after: with(Some(p.goal)), attached: Worlds::held(c, cand, tcp, hand) }
+    }
+
+    /// The part attached to the hand holding it at `tcp` (the TCP in the part frame).
+    fn held(c: &Context, cand: &Candidate, tcp: &Pose, hand: &Fingers) -> Attached {
+        let p = &c.scene.parts[cand.part];
+        Attached { name: p.name.clone(), link: cand.arm.tcp_link, pose_in_link: tcp.inverse(), solid: p.solid.clone(), allowed_links: hand.links.clone() }
     }
 }
 
@@ -175,7 +192,11 @@ fn world_obstacles(c: &Context, parts: &[(usize, Pose)]) -> Vec<Obstacle> {
 /// IK for one arm, with statistics.
 struct Solver<'a> {
     c: &'a Context<'a>,
+    /// The joints the key poses and lines move (the candidate's `locked`
+    /// arm, or the whole group).
     arm: &'a Arm,
+    /// The whole arm group (the pre-insert pose, which may turn the waist).
+    whole: &'a Arm,
     stats: IkStats,
 }
 
@@ -192,16 +213,22 @@ impl Solver<'_> {
     /// nearest to `reference`, which [`Solver::ik`] returns, and the others.
     /// None is counted in the statistics until it is [`Solver::chosen`].
     fn ik_branches(&mut self, at: &'static str, target_world: &Pose, q_full: &[f64], reference: &[f64], world: &[Obstacle], held: Option<&Attached>) -> Outcome<(IkSolution, Vec<IkSolution>)> {
+        self.ik_branches_of(self.arm, at, target_world, q_full, reference, world, held)
+    }
+
+    /// [`Solver::ik_branches`] of the joints of `arm`.
+    #[allow(clippy::too_many_arguments)]
+    fn ik_branches_of(&mut self, arm: &Arm, at: &'static str, target_world: &Pose, q_full: &[f64], reference: &[f64], world: &[Obstacle], held: Option<&Attached>) -> Outcome<(IkSolution, Vec<IkSolution>)> {
         let target = self.c.base.inverse() * target_world;
         let opt = IkOptions { seed: self.c.options.seed, ..IkOptions::default() };
         let p = target_world.translation.vector;
         let position = [p.x, p.y, p.z];
-        let solutions = ik::solve_several(&self.c.robot.model, self.arm, &target, q_full, reference, &opt, 6).map_err(|failure| StepFailure::Ik { at, target: position, failure })?;
+        let solutions = ik::solve_several(&self.c.robot.model, arm, &target, q_full, reference, &opt, 6).map_err(|failure| StepFailure::Ik { at, target: position, failure })?;
         let held: Vec<Attached> = held.into_iter().cloned().collect();
         let mut first_hit = None;
         let mut free = Vec::new();
         for s in solutions {
-            let q = self.full(q_full, &s.q);
+            let q = full_of(self.c, arm, q_full, &s.q);
             let poses = self.c.robot.link_poses(&Pose::identity(), &q);
             match self.c.robot.collision.first_collision(&self.c.robot.model, &poses, world, &held) {
                 None => free.push(s),
@@ -230,11 +257,9 @@ impl Solver<'_> {
         self.stats.max_orientation_error = self.stats.max_orientation_error.max(orientation);
     }
 
-    /// `base` (full configuration) with the arm group at `group`.
+    /// `base` (full configuration) with the solver's joints at `group`.
     fn full(&self, base: &[f64], group: &[f64]) -> Vec<f64> {
-        let mut q = base.to_vec();
-        self.arm.set_group_values(&self.c.robot.model, &mut q, group);
-        q
+        full_of(self.c, self.arm, base, group)
     }
 
     /// The straight line of `segment` from the group at `from` to `to_world`,
@@ -268,37 +293,56 @@ impl Solver<'_> {
     }
 }
 
-/// The Cartesian lines of a step (full configurations) and the key
-/// configurations (the arm group's joints).
+/// `base` (full configuration) with `arm`'s joints at `group`.
+fn full_of(c: &Context, arm: &Arm, base: &[f64], group: &[f64]) -> Vec<f64> {
+    let mut q = base.to_vec();
+    arm.set_group_values(&c.robot.model, &mut q, group);
+    q
+}
+
+/// The Cartesian lines of a step (full configurations), the key
+/// configurations (the whole arm group's joints), and the robot holding
+/// the part at the pre-insert pose (the fingers closed; the shared joints
+/// where the insertion has them).
 struct Lines {
     approach: Vec<Vec<f64>>,
     lift: Vec<Vec<f64>>,
     insert: Vec<Vec<f64>>,
     retreat: Vec<Vec<f64>>,
     keys: KeyConfigurations,
+    place_closed: Vec<f64>,
 }
 
 /// IK at the key poses and along the straight lines between them; then
 /// (once every IK problem is solved) the lines' collision checks.
-fn solve_lines(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, q_open: &[f64], q_closed: &[f64], reference: &[f64]) -> Outcome<Lines> {
+fn solve_lines(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, hand: &Fingers, q_open: &[f64], q_closed: &[f64], reference: &[f64]) -> Outcome<Lines> {
     let last = |path: &[Vec<f64>]| path.last().cloned().unwrap_or_default();
     let q_pregrasp = solver.ik("pregrasp", &poses.pregrasp, q_open, reference, &worlds.with_part, None)?;
     let approach = solver.line(SegmentKind::Approach, q_open, &q_pregrasp, &poses.grasp_start)?;
     let q_grasp = last(&approach);
     let lift = solver.line(SegmentKind::Lift, q_closed, &q_grasp, &poses.lift)?;
     let q_lift = last(&lift);
-    let (q_preinsert, insert) = insertion(solver, poses, worlds, q_closed, &q_lift)?;
+    let (q_preinsert, insert, place_closed) = insertion(solver, poses, worlds, q_closed, &q_lift)?;
+    let place_open = hand.set(&place_closed, hand.open);
     let q_insert = last(&insert);
-    let retreat = solver.line(SegmentKind::Retreat, q_open, &q_insert, &poses.retreat)?;
+    let retreat = solver.line(SegmentKind::Retreat, &place_open, &q_insert, &poses.retreat)?;
     let q_retreat = last(&retreat);
     let approach = solver.check(SegmentKind::Approach, &approach, q_open, &worlds.without_part, None)?;
     let lift = solver.check(SegmentKind::Lift, &lift, q_closed, &worlds.without_part, Some(&worlds.attached))?;
     // The insertion's swept volume was checked by the sequence planner; the part
     // touches its supports at the end, so only the robot is checked here.
-    let insert = solver.check(SegmentKind::Insert, &insert, q_closed, &worlds.without_part, None)?;
-    let retreat = solver.check(SegmentKind::Retreat, &retreat, q_open, &worlds.without_part, None)?;
-    let keys = KeyConfigurations { pregrasp: q_pregrasp, grasp: q_grasp, lift: q_lift, preinsert: q_preinsert, insert: q_insert, retreat: q_retreat };
-    Ok(Lines { approach, lift, insert, retreat, keys })
+    let insert = solver.check(SegmentKind::Insert, &insert, &place_closed, &worlds.without_part, None)?;
+    let retreat = solver.check(SegmentKind::Retreat, &retreat, &place_open, &worlds.without_part, None)?;
+    let whole = |base: &[f64], g: &[f64]| solver.whole.group_values(&solver.c.robot.model, &solver.full(base, g));
+    let keys = KeyConfigurations {
+        pregrasp: whole(q_open, &q_pregrasp),
+        grasp: whole(q_closed, &q_grasp),
+        lift: whole(q_closed, &q_lift),
+        preinsert: whole(&place_closed, &q_preinsert),
+        insert: whole(&place_closed, &q_insert),
+        retreat: whole(&place_open, &q_retreat),
+    };
+    Ok(Lines { approach, lift, insert, retreat, keys, place_closed })
 }
 
 /// The pre-insert configuration and the straight insertion from it. First
@@ -307,18 +351,34 @@ fn solve_lines(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, q_open: &
 /// another), the line solved outward from the branch that places the part
 /// (nearest the lift at the goal), then the other pre-insert branches. The
 /// first failure is the one reported.
-fn insertion(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, q_closed: &[f64], q_lift: &[f64]) -> Outcome<(Vec<f64>, Vec<Vec<f64>>)> {
-    let (nearest, others) = solver.ik_branches("preinsert", &poses.preinsert, q_closed, q_lift, &worlds.without_part, Some(&worlds.attached))?;
-    let failure = match solver.line(SegmentKind::Insert, q_closed, &nearest.q, &poses.grasp_goal) {
-        Ok(line) => return Ok((solver.chosen(nearest), line)),
+fn insertion(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, q_closed: &[f64], q_lift: &[f64]) -> Outcome<(Vec<f64>, Vec<Vec<f64>>, Vec<f64>)> {
+    // The pre-insert pose is solved for the whole group: it may turn the
+    // waist, which the transfer then moves.
+    let (whole, c) = (solver.whole, solver.c);
+    let model = &c.robot.model;
+    let reference = whole.group_values(model, &solver.full(q_closed, q_lift));
+    let (nearest, others) = solver.ik_branches_of(whole, "preinsert", &poses.preinsert, q_closed, &reference, &worlds.without_part, Some(&worlds.attached))?;
+    // The line from a branch: the rest of the robot (the shared joints) where the branch has it.
+    let from_branch = |solver: &mut Solver, branch: &IkSolution| -> Outcome<(Vec<f64>, Vec<Vec<f64>>, Vec<f64>)> {
+        let base = full_of(solver.c, whole, q_closed, &branch.q);
+        let from = solver.arm.group_values(model, &base);
+        let line = solver.line(SegmentKind::Insert, &base, &from, &poses.grasp_goal)?;
+        Ok((from, line, base))
+    };
+    let failure = match from_branch(solver, &nearest) {
+        Ok(found) => {
+            solver.chosen(nearest);
+            return Ok(found);
+        }
         Err(failure) => failure,
     };
-    if let Some(found) = outward_insertion(solver, poses, worlds, q_closed, q_lift) {
-        return Ok(found);
+    if let Some((q_preinsert, line)) = outward_insertion(solver, poses, worlds, q_closed, q_lift) {
+        return Ok((q_preinsert, line, q_closed.to_vec()));
     }
     for branch in others {
-        if let Ok(line) = solver.line(SegmentKind::Insert, q_closed, &branch.q, &poses.grasp_goal) {
-            return Ok((solver.chosen(branch), line));
+        if let Ok(found) = from_branch(solver, &branch) {
+            solver.chosen(branch);
+            return Ok(found);
         }
     }
     Err(failure)
@@ -339,21 +399,30 @@ fn outward_insertion(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, q_c
 }
 
 fn plan_with_tcp(c: &Context, cand: &Candidate, tcp: &Pose, hand: &Fingers) -> Outcome<(KeyConfigurations, Vec<Segment>, IkStats)> {
-    let arm = cand.arm;
+    let whole = cand.arm;
+    // Where the waist is locked, the lines and the transits move the arm alone.
+    let arm = cand.locked.unwrap_or(whole);
     let model = &c.robot.model;
     let poses = KeyPoses::new(c, cand, tcp);
     let worlds = Worlds::new(c, cand, tcp, hand);
-    let mut solver = Solver { c, arm, stats: IkStats::default() };
+    let mut solver = Solver { c, arm, whole, stats: IkStats::default() };
     let reference = arm.group_values(model, cand.q_now);
     let q_open = hand.set(cand.q_now, hand.open);
     let q_closed = hand.set(&q_open, hand.closed);
-    let lines = solve_lines(&mut solver, &poses, &worlds, &q_open, &q_closed, &reference)?;
+    let lines = solve_lines(&mut solver, &poses, &worlds, hand, &q_open, &q_closed, &reference)?;
     let k = &lines.keys;
+    let place_open = hand.set(&lines.place_closed, hand.open);
+    let last = |path: &[Vec<f64>]| path.last().cloned().unwrap_or_default();
     let part = &c.scene.parts[cand.part].name;
-    let joint = |segment: &'static str, base: &[f64], from: &[f64], to: &[f64], world: &Arc<Vec<Obstacle>>, held: Option<&Attached>| plan_joint(c, arm, part, segment, base, from, to, world, held);
-    let transit = joint("transit", &q_open, &reference, &k.pregrasp, &worlds.with_part, None)?;
-    let transfer = joint("transfer", &q_closed, &k.lift, &k.preinsert, &worlds.without_part, Some(&worlds.attached))?;
-    let back_home = joint("transit home", &q_open, &k.retreat, &arm.group_values(model, &c.robot.home), &worlds.after, None)?;
+    let joint = |arm: &Arm, segment: &'static str, base: &[f64], from: &[f64], to: &[f64], world: &Arc<Vec<Obstacle>>, held: Option<&Attached>| plan_joint(c, arm, part, segment, base, from, to, world, held);
+    let pregrasp = arm.group_values(model, &full_of(c, whole, &q_open, &k.pregrasp));
+    let transit = joint(arm, "transit", &q_open, &reference, &pregrasp, &worlds.with_part, None)?;
+    let transfer = joint(whole, "transfer", &q_closed, &k.lift, &k.preinsert, &worlds.without_part, Some(&worlds.attached))?;
+    let back_home = if cand.home_all {
+        joint(whole, "transit home", &place_open, &k.retreat, &whole.group_values(model, &c.robot.home), &worlds.after, None)?
+    } else {
+        joint(arm, "transit home", &place_open, &arm.group_values(model, &last(&lines.retreat)), &arm.group_values(model, &c.robot.home), &worlds.after, None)?
+    };
 
     let opening = |value: f64| Some(hand.stroke - 2.0 * value);
     let planner = Some(c.options.planner);
@@ -361,15 +430,15 @@ fn plan_with_tcp(c: &Context, cand: &Candidate, tcp: &Pose, hand: &Fingers) -> O
     let planned = |(waypoints, planning_ms, blends): (Vec<Vec<f64>>, f64, Vec<f64>)| Segment { kind: SegmentKind::Transit, planner, planning_ms, waypoints, gripper_opening: None, blends };
     let gripper = |kind: SegmentKind, q: Vec<f64>, value: f64| Segment { kind, planner: None, planning_ms: 0.0, waypoints: vec![q], gripper_opening: opening(value), blends: Vec::new() };
     let segments = vec![
-        gripper(SegmentKind::Preshape, solver.full(&q_open, &reference), hand.open),
+        gripper(SegmentKind::Preshape, q_open.clone(), hand.open),
         planned(transit),
-        moving(SegmentKind::Approach, lines.approach),
-        gripper(SegmentKind::Grasp, solver.full(&q_closed, &k.grasp), hand.closed),
-        moving(SegmentKind::Lift, lines.lift),
+        moving(SegmentKind::Approach, lines.approach.clone()),
+        gripper(SegmentKind::Grasp, full_of(c, whole, &q_closed, &k.grasp), hand.closed),
+        moving(SegmentKind::Lift, lines.lift.clone()),
         Segment { kind: SegmentKind::Transfer, ..planned(transfer) },
-        moving(SegmentKind::Insert, lines.insert),
-        gripper(SegmentKind::Release, solver.full(&q_open, &k.insert), hand.open),
-        moving(SegmentKind::Retreat, lines.retreat),
+        moving(SegmentKind::Insert, lines.insert.clone()),
+        gripper(SegmentKind::Release, full_of(c, whole, &place_open, &k.insert), hand.open),
+        moving(SegmentKind::Retreat, lines.retreat.clone()),
         planned(back_home),
     ];
     Ok((lines.keys, segments, solver.stats))

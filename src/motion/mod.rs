@@ -6,6 +6,7 @@ mod candidate;
 pub mod failure;
 pub mod hand;
 pub mod joint_planner;
+pub mod overlap;
 pub mod planner;
 pub(crate) mod reach;
 pub mod steps;

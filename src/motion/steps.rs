@@ -8,6 +8,7 @@
 use super::candidate::{plan_step, Candidate};
 use super::failure::{explain, Fallback, StepFailure};
 use super::joint_planner::{JointPlanner, Ompl};
+use super::overlap::ScheduleMode;
 use super::planner::{PlanOptions, Planner};
 use crate::error::{Error, Result};
 use crate::geometry::Solid;
@@ -43,6 +44,10 @@ pub struct StepOptions {
     /// How transit and transfer are timed: blended at the vertices
     /// (collision-checked) or stopping at each.
     pub timing: super::totg::Timing,
+    /// Whether the arms work at once (parallel: the waist locked while
+    /// both move, the next pick overlapping the previous insertion) or take
+    /// turns (sequential), [`super::overlap`].
+    pub schedule: super::overlap::ScheduleMode,
     /// Random seed.
     pub seed: u64,
     /// When the whole run must stop (`--time-limit`): passed to every OMPL
@@ -64,6 +69,7 @@ impl Default for StepOptions {
             max_joint_step: 0.1,
             grasps_per_arm: 40,
             timing: super::totg::Timing::Blend,
+            schedule: super::overlap::ScheduleMode::Parallel,
             seed: 0,
             deadline: None,
         }
@@ -149,6 +155,9 @@ pub struct PlannedStep {
     pub segments: Vec<Segment>,
     /// IK statistics.
     pub ik: IkStats,
+    /// The part as attached to the hand from the grasp to the release (for
+    /// the parallel schedule's check of the arms against each other).
+    pub carried: Option<super::overlap::Carried>,
 }
 
 /// The motion plan of a whole order.
@@ -162,6 +171,10 @@ pub struct MotionPlan {
     pub fallbacks: Vec<Fallback>,
     /// The robot's configuration at the start (home).
     pub start: Vec<f64>,
+    /// How the steps were planned and are timed: parallel steps (their
+    /// waist locked outside the transfer) overlap, the others follow each
+    /// other.
+    pub schedule: super::overlap::ScheduleMode,
 }
 
 /// What planning an order needs: the scene, the robot, the grasps, the
@@ -203,7 +216,7 @@ pub fn plan_steps_with(scene: &Scene, robot: Arc<Robot>, grasps: &[Arc<GraspSet>
     }
     for order in feasible {
         match plan_order(&context, order, &mut fallbacks) {
-            Ok(steps) => return Ok(MotionPlan { order: order.order.clone(), steps, fallbacks, start: context.robot.home.clone() }),
+            Ok(steps) => return Ok(MotionPlan { order: order.order.clone(), steps, fallbacks, start: context.robot.home.clone(), schedule: options.schedule }),
             Err(failure) => fallbacks.push(Fallback::new(names(scene, &order.order), None, None, None, None, failure)),
         }
     }
@@ -222,7 +235,13 @@ fn names(scene: &Scene, order: &[usize]) -> Vec<String> {
 
 fn plan_order(c: &Context, order: &crate::sequence::OrderResult, fallbacks: &mut Vec<Fallback>) -> std::result::Result<Vec<PlannedStep>, StepFailure> {
     let mut q = c.robot.home.clone();
-    let mut steps = Vec::new();
+    let mut steps: Vec<PlannedStep> = Vec::new();
+    // Parallel: each arm without the waist, for the steps that can do without it.
+    let locked: Vec<Arm> = match c.options.schedule {
+        ScheduleMode::Parallel => c.robot.arms.iter().filter_map(|a| super::overlap::locked_arm(&c.robot, a)).collect(),
+        ScheduleMode::Sequential => Vec::new(),
+    };
+    let last_moved = order.order.iter().rposition(|&p| !c.scene.parts[p].fixed);
     for (k, &part) in order.order.iter().enumerate() {
         // A fixed part is at its goal from the start: an obstacle of every
         // later step (it is in their `placed`), no step of its own.
@@ -242,7 +261,18 @@ fn plan_order(c: &Context, order: &crate::sequence::OrderResult, fallbacks: &mut
             let failure = StepFailure::HandAtStart { hit: hit.clone(), blocked: blocked.len(), accessible: ranked.len() };
             fallbacks.push(Fallback::new(names(c.scene, &order.order), Some(k), part_name(), None, Some(*grasp_id), failure));
         }
-        for arm in arm_preference(c, part) {
+        // Parallel: with the waist locked (the arm other than the last step's
+        // first, so that the two can overlap), then as a step of its own
+        // that may turn the waist; sequential: the latter only.
+        let previous_arm = steps.last().map(|s| s.arm.as_str()).filter(|_| c.options.schedule == ScheduleMode::Parallel);
+        let tries: Vec<(&Arm, Option<&Arm>)> = if locked.is_empty() {
+            arm_preference(c, part, previous_arm).into_iter().map(|a| (a, None)).collect()
+        } else {
+            let prefer = arm_preference(c, part, previous_arm);
+            let with_lock = prefer.iter().filter_map(|&a| locked.iter().find(|l| l.name == a.name).map(|l| (a, Some(l))));
+            with_lock.chain(prefer.iter().map(|&a| (a, None))).collect()
+        };
+        for (arm, lock) in tries {
             let mut tried = 0;
             for &grasp_id in &free {
                 if tried >= c.options.grasps_per_arm {
@@ -252,7 +282,8 @@ fn plan_order(c: &Context, order: &crate::sequence::OrderResult, fallbacks: &mut
                     return Err(StepFailure::TimeLimit { step: k, part: c.scene.parts[part].name.clone() });
                 }
                 tried += 1;
-                let candidate = Candidate { part, arm, grasp_id, direction: eval.direction, insertion_distance: eval.insertion_distance, placed: &placed, waiting: &waiting, q_now: &q };
+                let home_all = lock.is_none() || Some(k) == last_moved;
+                let candidate = Candidate { part, arm, grasp_id, direction: eval.direction, insertion_distance: eval.insertion_distance, placed: &placed, waiting: &waiting, q_now: &q, locked: lock, home_all };
                 match plan_step(c, &candidate) {
                     Ok(step) => {
                         planned = Some(step);
@@ -299,11 +330,13 @@ fn partition_free_at_start(c: &Context, part: usize, grasps: &[usize], placed: &
     (free, blocked)
 }
 
-/// The arm on the part's side first (left for +y), then the other.
-fn arm_preference<'a>(c: &'a Context, part: usize) -> Vec<&'a Arm> {
+/// The arm on the part's side first (left for +y), then the other; with
+/// `previous` (parallel scheduling), the arm that did not do the last step
+/// first, so that it can pick while the last step's arm inserts.
+fn arm_preference<'a>(c: &'a Context, part: usize, previous: Option<&str>) -> Vec<&'a Arm> {
     let y = (c.base.inverse() * c.scene.parts[part].start).translation.vector.y;
     let mut arms: Vec<&Arm> = c.robot.arms.iter().collect();
-    arms.sort_by_key(|a| if (a.name == crate::robot::config::ARM_NAMES[0]) == (y >= 0.0) { 0 } else { 1 });
+    arms.sort_by_key(|a| (previous.is_some_and(|p| p == a.name), if (a.name == crate::robot::config::ARM_NAMES[0]) == (y >= 0.0) { 0 } else { 1 }));
     arms
 }
 

@@ -183,7 +183,7 @@ pub fn plan_report(scene: &Scene, robot: &Robot, sequence: super::sequence::Sequ
         .collect::<Vec<StepReport>>();
     let duration_s = round9(trajectory.times.last().copied().unwrap_or(0.0));
     let arms: Vec<String> = robot.arms.iter().map(|a| a.name.clone()).collect();
-    let schedule = super::schedule::schedule(&steps, &arms, duration_s);
+    let schedule = super::schedule::schedule(&steps, &arms, duration_s, plan.schedule.name());
     PlanReport {
         schema: "kumitate.plan/1",
         scene: scene.name.clone(),

@@ -157,8 +157,10 @@ fn plan_end(doc: &Value) -> f64 {
     segments.and_then(|g| g.last()).and_then(|g| g.get("end_s")).and_then(Value::as_f64).unwrap_or(0.0)
 }
 
-/// Every step's timing, validated: segments in time order, steps one after
-/// the other, every part placed at most once, every transfer at least one sample long.
+/// Every step's timing, validated: segments in time order, an arm's steps
+/// one after the other, every transfer after the step before has ended (the
+/// next pick may overlap it on the other arm), every part placed at most
+/// once, every transfer at least one sample long.
 fn read_steps(plan_path: &Path, doc: &Value, scene: &Scene, robot: &Robot) -> Result<Vec<StepTiming>> {
     let bad = |field: &str, reason: &str| Error::input(plan_path, field, reason);
     let steps = doc.get("steps").and_then(Value::as_array).ok_or_else(|| bad("steps", "missing or not a list"))?;
@@ -167,7 +169,9 @@ fn read_steps(plan_path: &Path, doc: &Value, scene: &Scene, robot: &Robot) -> Re
     }
     let mut placed_by: Vec<Option<usize>> = vec![None; scene.parts.len()];
     let mut timings = Vec::with_capacity(steps.len().min(scene.parts.len()));
-    let mut previous_end: Option<f64> = None;
+    // Per step, its arm and when it ends: the arms may work at once (a
+    // parallel plan), each arm one step at a time.
+    let mut ends: Vec<(String, f64)> = Vec::with_capacity(timings.capacity());
     for (k, s) in steps.iter().enumerate() {
         let (timing, (start, end)) = read_step(s, k, scene, robot).map_err(|(field, reason)| bad(&field, &reason))?;
         if scene.parts[timing.part].fixed {
@@ -178,10 +182,13 @@ fn read_steps(plan_path: &Path, doc: &Value, scene: &Scene, robot: &Robot) -> Re
             let name = &scene.parts[timing.part].name;
             return Err(bad(&format!("steps[{k}].part"), &format!("part \"{name}\" is placed again: steps[{earlier}] already placed it (a plan places each part once)")));
         }
-        if let Some(previous) = previous_end.filter(|&p| start < p - TIME_TOLERANCE) {
-            return Err(bad(&format!("steps[{k}].segments"), &format!("the step starts at {start:.3} s, before step {} ends ({previous:.3} s): steps must follow each other in time", k - 1)));
+        if let Some((j, (_, previous))) = ends.iter().enumerate().rev().find(|(_, (arm, e))| *arm == timing.arm && start < e - TIME_TOLERANCE) {
+            return Err(bad(&format!("steps[{k}].segments"), &format!("the step starts at {start:.3} s, before step {j} ends ({previous:.3} s) on the same arm: an arm's steps must follow each other in time")));
         }
-        previous_end = Some(end);
+        if let Some((_, previous)) = ends.last().filter(|(_, e)| timing.transfer.0 < e - TIME_TOLERANCE) {
+            return Err(bad(&format!("steps[{k}].segments"), &format!("its transfer starts at {:.3} s, before step {} ends ({previous:.3} s): the parts are carried to the assembly in order, each once the step before has ended", timing.transfer.0, k - 1)));
+        }
+        ends.push((timing.arm.clone(), end));
         timings.push(timing);
     }
     Ok(timings)

@@ -15,6 +15,9 @@ pub struct Schedule {
     pub arms: Vec<ArmTimeline>,
     /// The trajectory's duration, s.
     pub duration_s: f64,
+    /// "parallel" (both arms at once) or "sequential" (one at a time):
+    /// `kumitate plan --schedule`.
+    pub mode: &'static str,
 }
 
 /// What one arm does, in time order; between its segments it waits.
@@ -39,7 +42,7 @@ pub struct TimedSegment {
 
 /// The schedule of `steps` (plan.json's), for the arms named in `arms`
 /// (robot order), over a trajectory of `duration_s`.
-pub fn schedule(steps: &[StepReport], arms: &[String], duration_s: f64) -> Schedule {
+pub fn schedule(steps: &[StepReport], arms: &[String], duration_s: f64, mode: &'static str) -> Schedule {
     let arms = arms
         .iter()
         .map(|arm| {
@@ -54,7 +57,7 @@ pub fn schedule(steps: &[StepReport], arms: &[String], duration_s: f64) -> Sched
             ArmTimeline { arm: arm.clone(), segments, busy_s }
         })
         .collect();
-    Schedule { arms, duration_s }
+    Schedule { arms, duration_s, mode }
 }
 
 /// Fill colour of a segment kind: gripper actions dark, free motion light,

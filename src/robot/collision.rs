@@ -62,7 +62,7 @@ impl Obstacle {
     }
 
     /// Whether two obstacles overlap (touching counts).
-    pub(super) fn hits(&self, other: &Obstacle) -> bool {
+    pub fn hits(&self, other: &Obstacle) -> bool {
         if !self.aabb.intersects(&other.aabb) {
             return false;
         }

@@ -265,6 +265,11 @@ struct Execution<'a> {
     joint_columns: Vec<usize>,
     /// Per robot arm group, the control index of each of its joints.
     arm_ctrl: Vec<Vec<Option<usize>>>,
+    /// Per robot arm group, the joints an insertion's correction moves: the
+    /// whole group, or in a plan whose steps overlap the arm without the
+    /// joints it shares with the other arm (the waist), which is then at
+    /// work too.
+    correcting: Vec<crate::robot::Arm>,
     /// The insertion under way (steps follow each other: at most one).
     insertion: Option<Insertion>,
     /// This sample's commanded joints of the inserting arm: (arm, group values).
@@ -322,7 +327,9 @@ impl<'a> Execution<'a> {
             .iter()
             .map(|(side, joints)| (side.clone(), robot.model.joints.iter().filter(|j| joints.contains(&j.name)).map(|j| robot.model.links[j.child].name.clone()).collect()))
             .collect();
-        let arm_ctrl = robot.arms.iter().map(|a| a.joints.iter().map(|&j| arm.iter().position(|n| *n == robot.model.joints[j].name)).collect()).collect();
+        let overlapping = timings.windows(2).any(|w| w[1].held.0 < w[0].settled);
+        let correcting: Vec<crate::robot::Arm> = robot.arms.iter().map(|a| overlapping.then(|| crate::motion::overlap::locked_arm(robot, a)).flatten().unwrap_or_else(|| a.clone())).collect();
+        let arm_ctrl = correcting.iter().map(|a| a.joints.iter().map(|&j| arm.iter().position(|n| *n == robot.model.joints[j].name)).collect()).collect();
         let finger_sides = fingers.iter().map(|f| SIDES.iter().position(|side| robot.grippers.get(*side).is_some_and(|js| js.contains(f))).unwrap_or(0)).collect();
         let robot_contacts = RobotContactWatch::new(scene, robot, timings, &marks, &names, start);
         Ok(Execution {
@@ -351,6 +358,7 @@ impl<'a> Execution<'a> {
             graph: ContactGraph::build(scene),
             joint_columns: crate::motion::timing::trajectory_joints(robot),
             arm_ctrl,
+            correcting,
             insertion: None,
             command: None,
             insertions: vec![None; timings.len()],
@@ -436,7 +444,7 @@ impl<'a> Execution<'a> {
             x.sense(i, &wrench, &part, &tcp, &nominal.translation.vector, self.dt);
         }
         let target = self.scene.robot.base.inverse() * x.command(i, &nominal);
-        self.command = Some((x.arm, joint_targets(&self.robot.arms[x.arm], &self.robot.model, &q, &target)));
+        self.command = Some((x.arm, joint_targets(&self.correcting[x.arm], &self.robot.model, &q, &target)));
         if x.done(i) {
             self.insertions[x.step] = Some(x.report);
         } else {
