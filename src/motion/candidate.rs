@@ -265,9 +265,14 @@ impl Solver<'_> {
     /// The straight line of `segment` from the group at `from` to `to_world`,
     /// every waypoint IK-solved (the group's joints).
     fn line(&mut self, segment: SegmentKind, base: &[f64], from: &[f64], to_world: &Pose) -> Outcome<Vec<Vec<f64>>> {
+        self.line_of(self.arm, segment, base, from, to_world)
+    }
+
+    /// [`Solver::line`] of the joints of `arm`.
+    fn line_of(&mut self, arm: &Arm, segment: SegmentKind, base: &[f64], from: &[f64], to_world: &Pose) -> Outcome<Vec<Vec<f64>>> {
         let target = self.c.base.inverse() * to_world;
         let opt = IkOptions { seed: self.c.options.seed, ..IkOptions::default() };
-        let path = ik::straight_line(&self.c.robot.model, self.arm, base, from, &target, self.c.options.cartesian_step, self.c.options.max_joint_step, &opt).map_err(|failure| StepFailure::Line { segment, failure })?;
+        let path = ik::straight_line(&self.c.robot.model, arm, base, from, &target, self.c.options.cartesian_step, self.c.options.max_joint_step, &opt).map_err(|failure| StepFailure::Line { segment, failure })?;
         for s in &path[1..] {
             self.record(s.position_error, s.orientation_error);
         }
@@ -278,9 +283,14 @@ impl Solver<'_> {
     /// `base`), each collision-checked in `world` (with `held` attached,
     /// except where the lifted part still touches its support).
     fn check(&self, segment: SegmentKind, path: &[Vec<f64>], base: &[f64], world: &[Obstacle], held: Option<&Attached>) -> Outcome<Vec<Vec<f64>>> {
+        self.check_of(self.arm, segment, path, base, world, held)
+    }
+
+    /// [`Solver::check`] of a path of the joints of `arm`.
+    fn check_of(&self, arm: &Arm, segment: SegmentKind, path: &[Vec<f64>], base: &[f64], world: &[Obstacle], held: Option<&Attached>) -> Outcome<Vec<Vec<f64>>> {
         let mut out = Vec::with_capacity(path.len());
         for (k, g) in path.iter().enumerate() {
-            let q = self.full(base, g);
+            let q = full_of(self.c, arm, base, g);
             let poses = self.c.robot.link_poses(&Pose::identity(), &q);
             let near_contact = segment == SegmentKind::Lift && k < 3;
             let held_list: Vec<Attached> = held.filter(|_| !near_contact).into_iter().cloned().collect();
@@ -325,14 +335,31 @@ fn solve_lines(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, hand: &Fi
     let (q_preinsert, insert, place_closed) = insertion(solver, poses, worlds, q_closed, &q_lift)?;
     let place_open = hand.set(&place_closed, hand.open);
     let q_insert = last(&insert);
-    let retreat = solver.line(SegmentKind::Retreat, &place_open, &q_insert, &poses.retreat)?;
-    let q_retreat = last(&retreat);
+    // With the waist locked the retreat is solved last: one the arm cannot
+    // make with the waist where it is may turn it.
+    let locked = solver.arm.dof() < solver.whole.dof();
+    let retreat_line = if locked { None } else { Some(solver.line(SegmentKind::Retreat, &place_open, &q_insert, &poses.retreat)?) };
     let approach = solver.check(SegmentKind::Approach, &approach, q_open, &worlds.without_part, None)?;
     let lift = solver.check(SegmentKind::Lift, &lift, q_closed, &worlds.without_part, Some(&worlds.attached))?;
     // The insertion's swept volume was checked by the sequence planner; the part
     // touches its supports at the end, so only the robot is checked here.
     let insert = solver.check(SegmentKind::Insert, &insert, &place_closed, &worlds.without_part, None)?;
-    let retreat = solver.check(SegmentKind::Retreat, &retreat, &place_open, &worlds.without_part, None)?;
+    let retreat_with = |solver: &mut Solver, arm: &Arm| -> Outcome<Vec<Vec<f64>>> {
+        let from = arm.group_values(&solver.c.robot.model, &solver.full(&place_open, &q_insert));
+        let line = solver.line_of(arm, SegmentKind::Retreat, &place_open, &from, &poses.retreat)?;
+        solver.check_of(arm, SegmentKind::Retreat, &line, &place_open, &worlds.without_part, None)
+    };
+    let retreat = match retreat_line {
+        Some(line) => solver.check(SegmentKind::Retreat, &line, &place_open, &worlds.without_part, None)?,
+        None => {
+            let (line_arm, whole_arm) = (solver.arm, solver.whole);
+            match retreat_with(solver, line_arm) {
+                Ok(found) => found,
+                Err(failure) => retreat_with(solver, whole_arm).map_err(|_| failure)?,
+            }
+        }
+    };
+    let q_retreat = last(&retreat);
     let whole = |base: &[f64], g: &[f64]| solver.whole.group_values(&solver.c.robot.model, &solver.full(base, g));
     let keys = KeyConfigurations {
         pregrasp: whole(q_open, &q_pregrasp),
@@ -340,7 +367,7 @@ fn solve_lines(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, hand: &Fi
         lift: whole(q_closed, &q_lift),
         preinsert: whole(&place_closed, &q_preinsert),
         insert: whole(&place_closed, &q_insert),
-        retreat: whole(&place_open, &q_retreat),
+        retreat: solver.whole.group_values(&solver.c.robot.model, &q_retreat),
     };
     Ok(Lines { approach, lift, insert, retreat, keys, place_closed })
 }
@@ -351,10 +378,23 @@ fn solve_lines(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, hand: &Fi
 /// another), the line solved outward from the branch that places the part
 /// (nearest the lift at the goal), then the other pre-insert branches. The
 /// first failure is the one reported.
+///
+/// With the waist locked (parallel scheduling) the pre-insert pose is tried
+/// with the waist where it is first, then with the whole group, which may
+/// turn it (and the transfer then turns it). Also returns the robot at the
+/// pre-insert pose (fingers closed).
 fn insertion(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, q_closed: &[f64], q_lift: &[f64]) -> Outcome<(Vec<f64>, Vec<Vec<f64>>, Vec<f64>)> {
-    // The pre-insert pose is solved for the whole group: it may turn the
-    // waist, which the transfer then moves.
-    let (whole, c) = (solver.whole, solver.c);
+    if solver.arm.dof() < solver.whole.dof() {
+        if let Ok(found) = insertion_with(solver, solver.arm, poses, worlds, q_closed, q_lift) {
+            return Ok(found);
+        }
+    }
+    insertion_with(solver, solver.whole, poses, worlds, q_closed, q_lift)
+}
+
+/// [`insertion`] with the pre-insert pose solved for the joints of `reach`.
+fn insertion_with(solver: &mut Solver, reach: &Arm, poses: &KeyPoses, worlds: &Worlds, q_closed: &[f64], q_lift: &[f64]) -> Outcome<(Vec<f64>, Vec<Vec<f64>>, Vec<f64>)> {
+    let (whole, c) = (reach, solver.c);
     let model = &c.robot.model;
     let reference = whole.group_values(model, &solver.full(q_closed, q_lift));
     let (nearest, others) = solver.ik_branches_of(whole, "preinsert", &poses.preinsert, q_closed, &reference, &worlds.without_part, Some(&worlds.attached))?;
@@ -417,11 +457,20 @@ fn plan_with_tcp(c: &Context, cand: &Candidate, tcp: &Pose, hand: &Fingers) -> O
     let joint = |arm: &Arm, segment: &'static str, base: &[f64], from: &[f64], to: &[f64], world: &Arc<Vec<Obstacle>>, held: Option<&Attached>| plan_joint(c, arm, part, segment, base, from, to, world, held);
     let pregrasp = arm.group_values(model, &full_of(c, whole, &q_open, &k.pregrasp));
     let transit = joint(arm, "transit", &q_open, &reference, &pregrasp, &worlds.with_part, None)?;
-    let transfer = joint(whole, "transfer", &q_closed, &k.lift, &k.preinsert, &worlds.without_part, Some(&worlds.attached))?;
-    let back_home = if cand.home_all {
-        joint(whole, "transit home", &place_open, &k.retreat, &whole.group_values(model, &c.robot.home), &worlds.after, None)?
+    // The transfer turns the waist only when the pre-insert pose needs it.
+    let turns = whole.joints.iter().any(|j| !arm.joints.contains(j) && model.joints[*j].q_index.is_some_and(|i| lines.place_closed[i] != q_closed[i]));
+    let transfer = if turns || arm.dof() == whole.dof() {
+        joint(whole, "transfer", &q_closed, &k.lift, &k.preinsert, &worlds.without_part, Some(&worlds.attached))?
     } else {
-        joint(arm, "transit home", &place_open, &arm.group_values(model, &last(&lines.retreat)), &arm.group_values(model, &c.robot.home), &worlds.after, None)?
+        let of = |q: &[f64]| arm.group_values(model, q);
+        joint(arm, "transfer", &q_closed, &of(&last(&lines.lift)), &of(&lines.insert.first().cloned().unwrap_or_default()), &worlds.without_part, Some(&worlds.attached))?
+    };
+    // From where the retreat ended (it may have turned the waist).
+    let retreated = last(&lines.retreat);
+    let back_home = if cand.home_all {
+        joint(whole, "transit home", &retreated, &k.retreat, &whole.group_values(model, &c.robot.home), &worlds.after, None)?
+    } else {
+        joint(arm, "transit home", &retreated, &arm.group_values(model, &retreated), &arm.group_values(model, &c.robot.home), &worlds.after, None)?
     };
 
     let opening = |value: f64| Some(hand.stroke - 2.0 * value);

@@ -21,7 +21,7 @@ use super::steps::{MotionPlan, PlannedStep};
 use super::timing::{side_of, time_segment, Columns, SAMPLE_RATE};
 use super::trajectory::Trajectory;
 use crate::math::Pose;
-use crate::robot::collision::Attached;
+use crate::robot::collision::{Attached, Obstacle};
 use crate::robot::{Arm, Robot};
 use std::str::FromStr;
 
@@ -96,6 +96,13 @@ struct TimedStep {
     owned: Vec<usize>,
     /// The local samples from the grasp's start to the release's end.
     held: (usize, usize),
+    /// The local sample at which the retreat ends.
+    retreated: usize,
+    /// Whether the rest (after the pick) moves a shared joint.
+    rest_turns: bool,
+    /// The part where it waits on the table before the grasp (robot base
+    /// frame), an obstacle of the other arm until then.
+    waiting: Option<Obstacle>,
 }
 
 /// Where a step lies on the global timeline: its pick from global sample
@@ -123,7 +130,7 @@ pub fn build_parallel(robot: &Robot, plan: &MotionPlan) -> (Trajectory, Vec<Vec<
     let columns = Columns::of(robot);
     let shared = shared_columns(robot, &columns);
     let timed = time_steps(robot, plan, &columns, &shared);
-    let checker = OverlapCheck::new(robot, plan, &columns);
+    let checker = OverlapCheck::new(robot, plan, &columns, &timed);
     let mut placements: Vec<Placement> = Vec::new();
     let start = columns.pick(&plan.start);
     for (s, step) in timed.iter().enumerate() {
@@ -133,16 +140,30 @@ pub fn build_parallel(robot: &Robot, plan: &MotionPlan) -> (Trajectory, Vec<Vec<
         // segment that moves it.
         let shared_end = placements.iter().zip(&timed).map(|(p, t)| last_shared_motion(p, t, &shared)).max().unwrap_or(0);
         let latest = all_end.max(arm_free);
+        let earlier = &timed[..s];
+        let timeline = compose(&start, earlier, &placements, columns.open);
         let mut pick_at = arm_free.max(shared_end).min(latest);
-        if step.pick > 0 {
-            let timeline = compose(&start, &timed[..s], &placements, columns.open);
-            while pick_at < latest && !checker.free(&timeline, &timed[..s], &placements, s, step, pick_at) {
-                pick_at = (pick_at + DELAY_SAMPLES).min(latest);
-            }
-        } else {
+        while step.pick > 0 && pick_at < latest && !checker.free(&timeline, earlier, &placements, s, (0, step.pick), pick_at) {
+            pick_at = (pick_at + DELAY_SAMPLES).min(latest);
+        }
+        if step.pick == 0 {
             pick_at = latest;
         }
-        placements.push(Placement { pick_at, rest_at: (pick_at + step.pick).max(all_end) });
+        // The rest: when the waist turns in it, once every earlier step has
+        // ended (the other arm at rest, as planned); else once the previous
+        // step's hand has retreated from the part it placed, where it misses
+        // the other arm.
+        let rest = (step.pick, step.samples.len() - 1);
+        let rest_latest = all_end.max(pick_at + step.pick);
+        let mut rest_at = rest_latest;
+        if !step.rest_turns {
+            let retreated = placements.last().zip(earlier.last()).map(|(p, t)| p.global(t.retreated, t.pick)).unwrap_or(0);
+            rest_at = (pick_at + step.pick).max(retreated).max(shared_end).min(rest_latest);
+            while rest_at < rest_latest && !checker.free_rest(&timeline, earlier, &placements, s, rest, (pick_at, rest_at)) {
+                rest_at = (rest_at + DELAY_SAMPLES).min(rest_latest);
+            }
+        }
+        placements.push(Placement { pick_at, rest_at });
     }
     let (states, openings) = compose(&start, &timed, &placements, columns.open);
     let dt = 1.0 / SAMPLE_RATE;
@@ -212,7 +233,10 @@ fn time_steps(robot: &Robot, plan: &MotionPlan, columns: &Columns, shared: &[usi
             let pick_segments = pick_segments(step, &ends, &out.samples, shared);
             let pick = pick_segments.checked_sub(1).map(|k| ends[k]).unwrap_or(0);
             let held = held_samples(step, &ends);
-            TimedStep { openings: out.grippers.iter().map(|g| g[side]).collect(), samples: out.samples, ends, pick, pick_segments, side, owned: owned_columns(robot, columns, step), held }
+            let retreated = step.segments.iter().position(|g| g.kind == super::steps::SegmentKind::Retreat).map(|k| ends[k]).unwrap_or(0);
+            let rest_turns = (pick + 1..out.samples.len()).any(|l| shared.iter().any(|&c| out.samples[l][c] != out.samples[l - 1][c]));
+            let waiting = waiting_obstacle(robot, step);
+            TimedStep { openings: out.grippers.iter().map(|g| g[side]).collect(), samples: out.samples, ends, pick, pick_segments, side, owned: owned_columns(robot, columns, step), held, retreated, rest_turns, waiting }
         })
         .collect()
 }
@@ -238,6 +262,15 @@ fn held_samples(step: &PlannedStep, ends: &[usize]) -> (usize, usize) {
     let grasp = step.segments.iter().position(|s| s.kind == Grasp).map(start_of).unwrap_or(0);
     let release = step.segments.iter().position(|s| s.kind == Release).map(|k| ends[k]).unwrap_or(0);
     (grasp, release)
+}
+
+/// Where a step's part waits before its grasp, robot base frame: carried by
+/// the hand at its grasp configuration.
+fn waiting_obstacle(robot: &Robot, step: &PlannedStep) -> Option<Obstacle> {
+    let carried = &step.carried.as_ref()?.0;
+    let grasp = step.segments.iter().find(|g| g.kind == super::steps::SegmentKind::Grasp)?.waypoints.first()?;
+    let poses = robot.link_poses(&Pose::identity(), grasp);
+    Some(Obstacle::solid(&carried.name, &carried.solid, &(poses[carried.link] * carried.pose_in_link)))
 }
 
 /// The trajectory columns of a step's arm group (the shared joints too).
@@ -289,63 +322,83 @@ struct OverlapCheck<'a> {
     robot: &'a Robot,
     plan: &'a MotionPlan,
     columns: &'a Columns,
+    timed: &'a [TimedStep],
     /// Per hand (left, right), its finger joints (configuration indices) and stroke.
     fingers: [(Vec<usize>, f64); 2],
 }
 
 impl<'a> OverlapCheck<'a> {
-    fn new(robot: &'a Robot, plan: &'a MotionPlan, columns: &'a Columns) -> OverlapCheck<'a> {
+    fn new(robot: &'a Robot, plan: &'a MotionPlan, columns: &'a Columns, timed: &'a [TimedStep]) -> OverlapCheck<'a> {
         let model = &robot.model;
         let fingers = crate::robot::config::ARM_NAMES.map(|side| {
             let names = robot.grippers.get(side).cloned().unwrap_or_default();
             (names.iter().filter_map(|j| model.joint(j).and_then(|i| model.joints[i].q_index)).collect(), robot.stroke(side).unwrap_or(0.0))
         });
-        OverlapCheck { robot, plan, columns, fingers }
+        OverlapCheck { robot, plan, columns, timed, fingers }
     }
 
-    /// Whether step `s` (`step`), its pick from global sample `pick_at`,
-    /// misses the earlier steps (`timed`, at `placements`, composed into
-    /// `timeline`) at every sample of the pick.
-    fn free(&self, timeline: &(Vec<Vec<f64>>, Vec<[f64; 2]>), timed: &[TimedStep], placements: &[Placement], s: usize, step: &TimedStep, pick_at: usize) -> bool {
+    /// Whether the pick of step `s` (local samples `block`, from global
+    /// sample `at` = local `block.0`) misses the earlier steps (`timed`, at
+    /// `placements`, composed into `timeline`) at every sample.
+    fn free(&self, timeline: &Timeline, timed: &[TimedStep], placements: &[Placement], s: usize, block: (usize, usize), at: usize) -> bool {
+        (block.0 + 1..=block.1).all(|l| self.free_at(timeline, timed, placements, s, l, at + l - block.0))
+    }
+
+    /// [`OverlapCheck::free`] of the rest of step `s`, its pick and rest
+    /// starting at `at` = (pick, rest).
+    fn free_rest(&self, timeline: &Timeline, timed: &[TimedStep], placements: &[Placement], s: usize, block: (usize, usize), at: (usize, usize)) -> bool {
+        // Where the other arm has finished, nothing moves but this step's arm.
+        let busy = timed.iter().zip(placements).map(|(t, p)| end_of(p, t)).max().unwrap_or(0);
+        (block.0 + 1..=block.1).all(|l| {
+            let g = at.1 + l - block.0;
+            g > busy || self.free_at(timeline, timed, placements, s, l, g)
+        }) && at.0 <= at.1
+    }
+
+    /// Whether local sample `l` of step `s`, at global sample `g`, misses the earlier steps.
+    fn free_at(&self, timeline: &Timeline, timed: &[TimedStep], placements: &[Placement], s: usize, l: usize, g: usize) -> bool {
         let (states, openings) = timeline;
+        let step = &self.timed[s];
         let model = &self.robot.model;
+        let Some(state) = states.get(g).or(states.last()) else { return true };
         let mut q = self.plan.start.clone();
-        let mut poses = vec![Pose::identity(); model.links.len()];
-        for l in 1..=step.pick {
-            let g = pick_at + l;
-            let Some(state) = states.get(g).or(states.last()) else { return true };
-            let mut row = state.clone();
-            for &c in &step.owned {
-                row[c] = step.samples[l][c];
-            }
-            for (c, &i) in self.columns.indices.iter().enumerate() {
-                q[i] = row[c];
-            }
-            // The hands' fingers as their openings command.
-            let mut hands = openings.get(g).or(openings.last()).copied().unwrap_or([self.fingers[0].1, self.fingers[1].1]);
-            hands[step.side] = step.openings[l];
-            for (side, (joints, stroke)) in self.fingers.iter().enumerate() {
-                for &j in joints {
-                    q[j] = (0.5 * (stroke - hands[side])).clamp(0.0, 0.5 * stroke);
-                }
-            }
-            model.link_poses(&q, &mut poses);
-            let mut held: Vec<Attached> = Vec::new();
-            for (k, (t, p)) in timed.iter().zip(placements).enumerate() {
-                if (p.global(t.held.0, t.pick)..=p.global(t.held.1, t.pick)).contains(&g) {
-                    held.extend(self.plan.steps[k].carried.iter().map(|c| c.0.clone()));
-                }
-            }
-            if (step.held.0..=step.held.1).contains(&l) {
-                held.extend(self.plan.steps[s].carried.iter().map(|c| c.0.clone()));
-            }
-            if self.robot.collision.first_collision(model, &poses, &[], &held).is_some() || held_parts_touch(&held, &poses) {
-                return false;
+        let mut row = state.clone();
+        for &c in &step.owned {
+            row[c] = step.samples[l][c];
+        }
+        for (c, &i) in self.columns.indices.iter().enumerate() {
+            q[i] = row[c];
+        }
+        // The hands' fingers as their openings command.
+        let mut hands = openings.get(g).or(openings.last()).copied().unwrap_or([self.fingers[0].1, self.fingers[1].1]);
+        hands[step.side] = step.openings[l];
+        for (side, (joints, stroke)) in self.fingers.iter().enumerate() {
+            for &j in joints {
+                q[j] = (0.5 * (stroke - hands[side])).clamp(0.0, 0.5 * stroke);
             }
         }
-        true
+        let mut poses = vec![Pose::identity(); model.links.len()];
+        model.link_poses(&q, &mut poses);
+        let mut held: Vec<Attached> = Vec::new();
+        let mut waiting: Vec<Obstacle> = Vec::new();
+        for (k, (t, p)) in timed.iter().zip(placements).enumerate() {
+            let grasped = p.global(t.held.0, t.pick);
+            if (grasped..=p.global(t.held.1, t.pick)).contains(&g) {
+                held.extend(self.plan.steps[k].carried.iter().map(|c| c.0.clone()));
+            } else if g < grasped {
+                // Planned as placed; still on the table.
+                waiting.extend(t.waiting.iter().cloned());
+            }
+        }
+        if (step.held.0..=step.held.1).contains(&l) {
+            held.extend(self.plan.steps[s].carried.iter().map(|c| c.0.clone()));
+        }
+        self.robot.collision.first_collision(model, &poses, &waiting, &held).is_none() && !held_parts_touch(&held, &poses)
     }
 }
+
+/// Composed states and hand openings per global sample.
+type Timeline = (Vec<Vec<f64>>, Vec<[f64; 2]>);
 
 /// Whether two parts in the hands touch each other.
 fn held_parts_touch(held: &[Attached], poses: &[Pose]) -> bool {

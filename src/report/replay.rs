@@ -158,8 +158,8 @@ fn plan_end(doc: &Value) -> f64 {
 }
 
 /// Every step's timing, validated: segments in time order, an arm's steps
-/// one after the other, every transfer after the step before has ended (the
-/// next pick may overlap it on the other arm), every part placed at most
+/// one after the other, every transfer after the step before has retreated
+/// (the next pick may overlap it on the other arm), every part placed at most
 /// once, every transfer at least one sample long.
 fn read_steps(plan_path: &Path, doc: &Value, scene: &Scene, robot: &Robot) -> Result<Vec<StepTiming>> {
     let bad = |field: &str, reason: &str| Error::input(plan_path, field, reason);
@@ -172,6 +172,7 @@ fn read_steps(plan_path: &Path, doc: &Value, scene: &Scene, robot: &Robot) -> Re
     // Per step, its arm and when it ends: the arms may work at once (a
     // parallel plan), each arm one step at a time.
     let mut ends: Vec<(String, f64)> = Vec::with_capacity(timings.capacity());
+    let mut retreated: Option<f64> = None;
     for (k, s) in steps.iter().enumerate() {
         let (timing, (start, end)) = read_step(s, k, scene, robot).map_err(|(field, reason)| bad(&field, &reason))?;
         if scene.parts[timing.part].fixed {
@@ -185,9 +186,10 @@ fn read_steps(plan_path: &Path, doc: &Value, scene: &Scene, robot: &Robot) -> Re
         if let Some((j, (_, previous))) = ends.iter().enumerate().rev().find(|(_, (arm, e))| *arm == timing.arm && start < e - TIME_TOLERANCE) {
             return Err(bad(&format!("steps[{k}].segments"), &format!("the step starts at {start:.3} s, before step {j} ends ({previous:.3} s) on the same arm: an arm's steps must follow each other in time")));
         }
-        if let Some((_, previous)) = ends.last().filter(|(_, e)| timing.transfer.0 < e - TIME_TOLERANCE) {
-            return Err(bad(&format!("steps[{k}].segments"), &format!("its transfer starts at {:.3} s, before step {} ends ({previous:.3} s): the parts are carried to the assembly in order, each once the step before has ended", timing.transfer.0, k - 1)));
+        if let Some(previous) = retreated.filter(|&e| timing.transfer.0 < e - TIME_TOLERANCE) {
+            return Err(bad(&format!("steps[{k}].segments"), &format!("its transfer starts at {:.3} s, before step {} has retreated from its part ({previous:.3} s): the parts are carried to the assembly in order, each once the one before is placed", timing.transfer.0, k - 1)));
         }
+        retreated = Some(timing.retreat.1);
         ends.push((timing.arm.clone(), end));
         timings.push(timing);
     }

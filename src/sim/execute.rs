@@ -257,6 +257,8 @@ struct Execution<'a> {
     robot_contacts: RobotContactWatch,
     at_release: Vec<Option<Pose>>,
     verdicts: Vec<StepVerdict>,
+    /// The step of each verdict (ascending).
+    settled_steps: Vec<usize>,
     unstable_at_s: Option<f64>,
     /// The assembled scene's contacts: the mates of an insertion, and what a
     /// placed part must rest on.
@@ -354,6 +356,7 @@ impl<'a> Execution<'a> {
             robot_contacts,
             at_release: vec![None; timings.len()],
             verdicts: Vec::new(),
+            settled_steps: Vec::new(),
             unstable_at_s: None,
             graph: ContactGraph::build(scene),
             joint_columns: crate::motion::timing::trajectory_joints(robot),
@@ -549,7 +552,10 @@ impl<'a> Execution<'a> {
                 Moment::Released => self.at_release[s] = Some(self.sim.body_pose(&part_body(&self.scene.parts[self.timings[s].part].name))?),
                 Moment::Settled => {
                     let verdict = self.verdict(s)?;
-                    self.verdicts.push(verdict);
+                    // Overlapping steps may end out of order: verdicts stay in step order.
+                    let at = self.settled_steps.partition_point(|&k| k < s);
+                    self.settled_steps.insert(at, s);
+                    self.verdicts.insert(at, verdict);
                 }
             }
         }
