@@ -20,6 +20,7 @@ mod robot;
 mod group_collision;
 mod own_robot;
 mod steps;
+mod both_arms;
 mod simulation;
 mod insertion;
 mod end_to_end;

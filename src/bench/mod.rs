@@ -20,6 +20,7 @@ pub mod record;
 pub mod sequence_search;
 pub mod simulation;
 pub mod trajectory_timing;
+pub mod schedule;
 
 pub use ompl_log::OmplExperiment;
 pub use record::{Problem, RunRecord, RunStatus};
@@ -179,7 +180,7 @@ pub fn brick_wall(rows: &[usize]) -> String {
 }
 
 /// The benchmark sections, in the order they run (`kumitate bench --only`).
-pub const SECTIONS: [&str; 10] = ["grasp", "hand", "sequence", "large", "timing", "kinematics", "collision", "ompl", "plan", "simulation"];
+pub const SECTIONS: [&str; 11] = ["grasp", "hand", "sequence", "large", "timing", "schedule", "kinematics", "collision", "ompl", "plan", "simulation"];
 
 /// Which sections run: every one, or those named (a development aid for
 /// measuring one part of the suite; the published figures come from a full run).
@@ -231,6 +232,9 @@ pub fn run(scenes: &Path, selection: &Selection) -> Result<BenchReport> {
     }
     if selection.runs("timing") {
         trajectory_timing::durations(scenes, &mut out)?;
+    }
+    if selection.runs("schedule") {
+        schedule::makespans(scenes, &mut out)?;
     }
     let experiment = motion::run(scenes, selection, &mut out)?;
     if selection.runs("simulation") {

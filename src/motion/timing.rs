@@ -21,7 +21,7 @@ fn line_speed(kind: SegmentKind) -> Option<f64> {
     match kind {
         SegmentKind::Approach => Some(0.15),
         SegmentKind::Insert => Some(0.05),
-        SegmentKind::Lift | SegmentKind::Retreat => Some(0.25),
+        SegmentKind::Lift | SegmentKind::Retreat => Some(0.20),
         _ => None,
     }
 }
