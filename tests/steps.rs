@@ -5,6 +5,7 @@
 
 use kumitate::grasp::{plan_scene, Gripper};
 use kumitate::math::Pose;
+use kumitate::motion::overlap::ScheduleMode;
 use kumitate::motion::steps::{plan_steps, SegmentKind, StepOptions};
 use kumitate::motion::timing::{build_trajectory, trajectory_joints, SAMPLE_RATE};
 use kumitate::motion::totg::smooth_pieces;
@@ -16,12 +17,16 @@ use std::path::Path;
 use std::sync::Arc;
 
 fn plan(name: &str, seed: u64) -> (kumitate::scene::Scene, Arc<Robot>, kumitate::motion::steps::MotionPlan) {
+    plan_scheduled(name, seed, ScheduleMode::default())
+}
+
+fn plan_scheduled(name: &str, seed: u64, schedule: ScheduleMode) -> (kumitate::scene::Scene, Arc<Robot>, kumitate::motion::steps::MotionPlan) {
     let scene = scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(format!("{name}.toml"))).expect("scene");
     let robot = Arc::new(Robot::load(&Robot::bundled_path()).expect("robot"));
     let sets = plan_scene(&scene, &Gripper::bundled(), seed, false);
     let contacts = ContactGraph::build(&scene);
     let seq = sequence::plan(&scene, &contacts, &sets, SequenceOptions::default(), Search::Subsets, None).expect("sequence");
-    let motion = plan_steps(&scene, robot.clone(), &sets, &seq, StepOptions { seed, ..Default::default() }).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let motion = plan_steps(&scene, robot.clone(), &sets, &seq, StepOptions { seed, schedule, ..Default::default() }).unwrap_or_else(|e| panic!("{name}: {e}"));
     (scene, robot, motion)
 }
 
@@ -118,8 +123,9 @@ fn soma3_plans_with_ik_feasible_collision_free_motion() {
 
 #[test]
 fn soma4_plans_with_ik_feasible_collision_free_motion() {
-    // soma4's OMPL paths (seed 0) have a corner after simplification: it is blended.
-    let (scene, robot, motion) = plan("soma4", 0);
+    // soma4's OMPL paths (seed 0, one arm at a time) have a corner after
+    // simplification: it is blended. (Both arms at once, its paths are straight.)
+    let (scene, robot, motion) = plan_scheduled("soma4", 0, ScheduleMode::Sequential);
     assert!(check_motion("soma4", &scene, &robot, &motion) > 0, "soma4: a corner is blended");
 }
 

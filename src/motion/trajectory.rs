@@ -17,6 +17,48 @@ pub struct Trajectory {
     pub grippers: Vec<[f64; 2]>,
 }
 
+/// The share of a joint's acceleration limit a Cartesian line keeps for the
+/// corners of its joint path, where the direction changes within a sample;
+/// the pace changes with the rest.
+pub const LINE_KINK_SHARE: f64 = 0.3;
+
+/// The largest pace (1 = full pace) at each point of a joint path (`points`,
+/// each step taking `pace_times` s at full pace) at which the joints' velocity
+/// change at that point, taken within `window` s, stays within their
+/// acceleration limits: 0 at the ends, 1 where it goes straight on.
+fn corner_caps(points: &[Vec<f64>], pace_times: &[f64], acceleration: &[f64], window: f64) -> Vec<f64> {
+    let mut caps = vec![1.0; points.len()];
+    caps[0] = 0.0;
+    caps[points.len() - 1] = 0.0;
+    // Between steps that move (a zero-length step, such as the line's first
+    // waypoint where the arm already is, is no corner).
+    let moving: Vec<usize> = (0..pace_times.len()).filter(|&j| pace_times[j] > 0.0).collect();
+    for w in moving.windows(2) {
+        for (k, limit) in acceleration.iter().enumerate() {
+            let rate = |j: usize| (points[j + 1][k] - points[j][k]) / pace_times[j];
+            let jump = (rate(w[1]) - rate(w[0])).abs();
+            if jump > 0.0 {
+                caps[w[1]] = f64::min(caps[w[1]], limit * window / jump);
+            }
+        }
+    }
+    caps
+}
+
+/// The pace at each point: as high as `caps` allow, changing by at most
+/// `accel` per second over each step's full-pace time (forward from rest,
+/// then backward to rest).
+fn pace_speeds(pace_times: &[f64], caps: &[f64], accel: f64) -> Vec<f64> {
+    let mut v = caps.to_vec();
+    for i in 1..v.len() {
+        v[i] = v[i].min((v[i - 1] * v[i - 1] + 2.0 * accel * pace_times[i - 1]).sqrt());
+    }
+    for i in (0..v.len() - 1).rev() {
+        v[i] = v[i].min((v[i + 1] * v[i + 1] + 2.0 * accel * pace_times[i]).sqrt());
+    }
+    v
+}
+
 /// Duration of a rest-to-rest move of length `d` with speed `v` and acceleration `a`.
 pub fn rest_to_rest_time(d: f64, v: f64, a: f64) -> f64 {
     if d <= 0.0 {
@@ -150,10 +192,14 @@ impl TrajectoryBuilder {
     /// Moves through `waypoints` in one continuous motion, rest-to-rest only at
     /// the ends: for the dense, nearly straight joint paths of Cartesian lines.
     /// `min_times[i]` is the least time for the step to `waypoints[i]` (a
-    /// Cartesian speed cap, s). The path is timed by a trapezoidal profile of
-    /// its "full-pace" parameter, so that no joint exceeds its velocity limit
-    /// and, between waypoints, its acceleration limit; the small direction
-    /// changes at waypoints are not smoothed.
+    /// Cartesian speed cap, s). The path is timed along its "full-pace"
+    /// parameter (each step takes its least time at pace 1: the slowest
+    /// joint at its velocity limit, or the speed cap), so that no joint
+    /// exceeds its velocity limit; the pace changes at most as fast as every
+    /// joint's acceleration limit allows between waypoints
+    /// ([`LINE_KINK_SHARE`] of it is kept for the corners), and at each
+    /// waypoint, where the joints' directions change at once (within one
+    /// sample), the pace is capped so that the change stays within that share.
     pub fn follow_line(&mut self, waypoints: &[Vec<f64>], min_times: &[f64]) {
         let mut points = vec![self.current.clone()];
         points.extend(waypoints.iter().cloned());
@@ -179,21 +225,36 @@ impl TrajectoryBuilder {
             self.follow(waypoints);
             return;
         }
-        let total = rest_to_rest_time(length, 1.0, pace_accel);
-        let ta = if length <= 1.0 / pace_accel { 0.5 * total } else { 1.0 / pace_accel };
         let dt = 1.0 / self.rate;
+        let pace_accel = pace_accel * (1.0 - LINE_KINK_SHARE);
+        let caps = corner_caps(&points, &pace_times, &self.acceleration, LINE_KINK_SHARE * dt);
+        let speeds = pace_speeds(&pace_times, &caps, pace_accel);
+        if (0..pace_times.len()).any(|i| pace_times[i] > 0.0 && speeds[i] + speeds[i + 1] <= 0.0) {
+            // A single step between rest and rest (a line of one waypoint).
+            self.follow(waypoints);
+            return;
+        }
+        // Each step's time at its entry and exit pace (constant pace change).
+        let times: Vec<f64> = (0..pace_times.len()).map(|i| if pace_times[i] > 0.0 { 2.0 * pace_times[i] / (speeds[i] + speeds[i + 1]) } else { 0.0 }).collect();
+        let total: f64 = times.iter().sum();
+        // Whole samples only: stretching the time only lowers speeds.
         let steps = (total / dt).ceil() as usize;
-        let duration = steps as f64 * dt;
-        let mut segment = 0;
-        let mut segment_start = 0.0;
+        let stretch = if steps > 0 { total / (steps as f64 * dt) } else { 1.0 };
+        let (mut segment, mut segment_start) = (0, 0.0);
         for s in 1..=steps {
-            let t = s as f64 * dt;
-            let along = length * profile(t * total / duration, total, ta);
-            while segment + 1 < pace_times.len() && along > segment_start + pace_times[segment] {
-                segment_start += pace_times[segment];
+            let t = s as f64 * dt * stretch;
+            while segment + 1 < times.len() && t > segment_start + times[segment] {
+                segment_start += times[segment];
                 segment += 1;
             }
-            let f = if pace_times[segment] > 0.0 { ((along - segment_start) / pace_times[segment]).clamp(0.0, 1.0) } else { 1.0 };
+            let f = if pace_times[segment] > 0.0 && times[segment] > 0.0 {
+                let tau = (t - segment_start).clamp(0.0, times[segment]);
+                let (v0, v1) = (speeds[segment], speeds[segment + 1]);
+                let along = v0 * tau + 0.5 * (v1 - v0) / times[segment] * tau * tau;
+                (along / pace_times[segment]).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
             let (a, b) = (&points[segment], &points[segment + 1]);
             let q: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + f * (y - x)).collect();
             self.t += dt;
