@@ -2,7 +2,7 @@
 //! keep every joint within its velocity and acceleration limits, start and
 //! end at rest, and end exactly on their waypoints.
 
-use kumitate::motion::trajectory::{Trajectory, TrajectoryBuilder};
+use kumitate::motion::trajectory::{Trajectory, TrajectoryBuilder, LINE_KINK_SHARE};
 
 const RATE: f64 = 100.0;
 const VELOCITY: [f64; 2] = [1.0, 2.0];
@@ -66,8 +66,10 @@ fn a_continuous_line_is_much_faster_than_stopping_at_every_waypoint() {
     continuous.follow_line(&path, &[]);
     let (slow, fast) = (stop_and_go.time(), continuous.time());
     assert_within_limits(&stop_and_go.finish(), "stop and go");
-    // Rest to rest over 1.2 rad at 1 rad/s and 3 rad/s^2 takes 1.2 + 1/3 s.
-    assert!((fast - (1.2 + 1.0 / 3.0)).abs() < 0.02, "continuous line took {fast} s");
+    // Rest to rest over 1.2 rad at 1 rad/s and the acceleration the pace may
+    // use (3 rad/s^2 less the share kept for corners) takes 1.2 + 1/a s.
+    let a = 3.0 * (1.0 - LINE_KINK_SHARE);
+    assert!((fast - (1.2 + 1.0 / a)).abs() < 0.02, "continuous line took {fast} s");
     assert!(slow > 3.0 * fast, "stopping at 60 waypoints took {slow} s, the line {fast} s");
 }
 
@@ -79,4 +81,23 @@ fn a_speed_cap_per_step_slows_the_line_down() {
     capped.follow_line(&path, &vec![0.05; 30]);
     assert!(capped.time() >= 1.5, "capped line took {} s", capped.time());
     assert_within_limits(&capped.finish(), "capped line");
+}
+
+#[test]
+fn a_line_that_turns_slows_down_at_the_turn_and_keeps_the_limits() {
+    // 30 waypoints one way, then 30 at right angles: joint 1's velocity
+    // changes from 0 to full pace at the corner within one sample, unless
+    // the pace is capped there.
+    let mut path = line([0.6, 0.0], 30);
+    path.extend((1..=30).map(|i| vec![0.6, 0.6 * i as f64 / 30.0]));
+    let mut b = builder();
+    b.follow_line(&path, &[]);
+    let t = b.finish();
+    assert_within_limits(&t, "turning line");
+    assert_eq!(t.samples.last().unwrap(), path.last().unwrap());
+    // Two straight lines rest to rest are slower than the turn.
+    let mut two = builder();
+    two.follow_line(&path[..30], &[]);
+    two.follow_line(&path[30..], &[]);
+    assert!(t.times.last().unwrap() < two.time(), "the turn ({} s) is no faster than stopping at it ({} s)", t.times.last().unwrap(), two.time());
 }
