@@ -102,20 +102,7 @@ fn arm_columns(robot: &Robot, arm: &str) -> Vec<usize> {
 fn both_arms_at_once_keep_every_joint_within_its_limits() {
     for name in SCENES {
         let b = planned(name);
-        let trajectory = &b.parallel.1;
-        let columns = trajectory_joints(&b.robot);
-        let dt = 1.0 / SAMPLE_RATE;
-        for (c, &i) in columns.iter().enumerate() {
-            let joint = &b.robot.model.joints[b.robot.model.movable[i]];
-            let (vmax, amax) = (joint.velocity, b.robot.acceleration[i]);
-            for k in 1..trajectory.samples.len() - 1 {
-                let (a, m, e) = (trajectory.samples[k - 1][c], trajectory.samples[k][c], trajectory.samples[k + 1][c]);
-                let v = (e - a) / (2.0 * dt);
-                let acc = (e - 2.0 * m + a) / (dt * dt);
-                assert!(v.abs() <= vmax * 1.01, "{name}: {} speed {v} > {vmax} at sample {k}", joint.name);
-                assert!(acc.abs() <= amax * 1.05, "{name}: {} acceleration {acc} > {amax} at sample {k}", joint.name);
-            }
-        }
+        crate::common::assert_joint_limits(name, &b.robot, &b.parallel.1);
     }
 }
 

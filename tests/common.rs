@@ -307,3 +307,22 @@ pub fn planned_motion_scheduled(scene: &kumitate::scene::Scene, schedule: kumita
     let (trajectory, spans) = kumitate::motion::timing::build_trajectory(&robot, &motion);
     PlannedMotion { robot, motion, trajectory, spans }
 }
+
+/// Every joint's velocity and acceleration (finite differences of the 100
+/// Hz samples) within its limits, with 1 % and 5 % of slack for the
+/// differences' own error.
+pub fn assert_joint_limits(name: &str, robot: &kumitate::robot::Robot, trajectory: &kumitate::motion::trajectory::Trajectory) {
+    let columns = kumitate::motion::timing::trajectory_joints(robot);
+    let dt = 1.0 / kumitate::motion::timing::SAMPLE_RATE;
+    for (c, &i) in columns.iter().enumerate() {
+        let joint = &robot.model.joints[robot.model.movable[i]];
+        let (vmax, amax) = (joint.velocity, robot.acceleration[i]);
+        for k in 1..trajectory.samples.len() - 1 {
+            let (a, b, e) = (trajectory.samples[k - 1][c], trajectory.samples[k][c], trajectory.samples[k + 1][c]);
+            let v = (e - a) / (2.0 * dt);
+            let acc = (e - 2.0 * b + a) / (dt * dt);
+            assert!(v.abs() <= vmax * 1.01, "{name}: {} speed {v} > {vmax} at sample {k}", joint.name);
+            assert!(acc.abs() <= amax * 1.05, "{name}: {} acceleration {acc} > {amax} at sample {k}", joint.name);
+        }
+    }
+}

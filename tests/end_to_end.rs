@@ -88,7 +88,7 @@ fn plan_on_soma3_writes_a_verified_plan_that_replays() {
 
 #[test]
 fn bad_arguments_exit_2_with_a_usage_message() {
-    for args in [vec!["plan"], vec!["sequence", "scenes/soma3.toml", "--search", "bogus"], vec!["frobnicate"], vec!["robot", "--fk", "1,2,x"], vec!["sequence", "scenes/soma3.toml", "--threads", "0"]] {
+    for args in [vec!["plan"], vec!["sequence", "scenes/soma3.toml", "--search", "bogus"], vec!["frobnicate"], vec!["robot", "--fk", "1,2,x"], vec!["sequence", "scenes/soma3.toml", "--threads", "0"], vec!["plan", "scenes/soma3.toml", "--schedule", "both"]] {
         let out = kumitate(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
         let err = String::from_utf8_lossy(&out.stderr);
@@ -237,6 +237,34 @@ fn every_seed_scene_plans_end_to_end_and_verifies_in_simulation() {
             assert!(array(step, "robot_contacts").is_empty(), "{scene}: the robot touched a part it does not hold, or itself: {step}");
         }
     }
+}
+
+#[test]
+fn one_arm_at_a_time_plans_steps_that_follow_each_other_and_verifies() {
+    let dir = out_dir("sequential");
+    let out = kumitate(&["plan", "scenes/soma3.toml", "-o", dir.to_str().unwrap(), "--quiet", "--schedule", "sequential"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let plan: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(plan["schedule"]["mode"], "sequential");
+    assert_eq!(plan["simulation"]["success"], Value::Bool(true));
+    let bounds: Vec<(f64, f64)> = array(&plan, "steps")
+        .iter()
+        .map(|s| {
+            let g = array(s, "segments");
+            (g[0]["start_s"].as_f64().unwrap(), g[g.len() - 1]["end_s"].as_f64().unwrap())
+        })
+        .collect();
+    assert!(bounds.windows(2).all(|w| w[1].0 >= w[0].1 - 1e-9), "steps overlap: {bounds:?}");
+    // The default, both arms at once, is shorter and overlaps steps.
+    let parallel_dir = out_dir("parallel");
+    let out = kumitate(&["plan", "scenes/soma3.toml", "-o", parallel_dir.to_str().unwrap(), "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let parallel: Value = serde_json::from_str(&std::fs::read_to_string(parallel_dir.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(parallel["schedule"]["mode"], "parallel");
+    assert!(parallel["trajectory"]["duration_s"].as_f64().unwrap() < plan["trajectory"]["duration_s"].as_f64().unwrap());
+    // kumitate simulate replays the overlapping steps.
+    let out = kumitate(&["simulate", parallel_dir.join("plan.json").to_str().unwrap(), "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
 #[test]

@@ -7,7 +7,7 @@ use kumitate::grasp::{plan_scene, Gripper};
 use kumitate::math::Pose;
 use kumitate::motion::overlap::ScheduleMode;
 use kumitate::motion::steps::{plan_steps, SegmentKind, StepOptions};
-use kumitate::motion::timing::{build_trajectory, trajectory_joints, SAMPLE_RATE};
+use kumitate::motion::timing::build_trajectory;
 use kumitate::motion::totg::smooth_pieces;
 use kumitate::robot::collision::Obstacle;
 use kumitate::robot::Robot;
@@ -94,26 +94,9 @@ fn check_motion(name: &str, scene: &kumitate::scene::Scene, robot: &Robot, motio
     assert!(duration(&fast) <= duration(&slow), "{name}: blended {} s, stopping {} s", duration(&fast), duration(&slow));
     assert_eq!(blended > 0, duration(&fast) < duration(&slow), "{name}: {blended} blends, blended {} s, stopping {} s", duration(&fast), duration(&slow));
     for trajectory in [fast, slow] {
-        check_limits(name, robot, &trajectory);
+        crate::common::assert_joint_limits(name, robot, &trajectory);
     }
     blended
-}
-
-/// Joint velocities and accelerations by finite differences of the samples.
-fn check_limits(name: &str, robot: &Robot, trajectory: &kumitate::motion::trajectory::Trajectory) {
-    let columns = trajectory_joints(&robot);
-    let dt = 1.0 / SAMPLE_RATE;
-    for (c, &i) in columns.iter().enumerate() {
-        let joint = &robot.model.joints[robot.model.movable[i]];
-        let (vmax, amax) = (joint.velocity, robot.acceleration[i]);
-        for k in 1..trajectory.samples.len() - 1 {
-            let (a, b, e) = (trajectory.samples[k - 1][c], trajectory.samples[k][c], trajectory.samples[k + 1][c]);
-            let v = (e - a) / (2.0 * dt);
-            let acc = (e - 2.0 * b + a) / (dt * dt);
-            assert!(v.abs() <= vmax * 1.01, "{name}: {} speed {v} > {vmax} at sample {k}", joint.name);
-            assert!(acc.abs() <= amax * 1.05, "{name}: {} acceleration {acc} > {amax} at sample {k}", joint.name);
-        }
-    }
 }
 
 #[test]

@@ -95,9 +95,9 @@ fn a_line_that_turns_slows_down_at_the_turn_and_keeps_the_limits() {
     let t = b.finish();
     assert_within_limits(&t, "turning line");
     assert_eq!(t.samples.last().unwrap(), path.last().unwrap());
-    // Two straight lines rest to rest are slower than the turn.
-    let mut two = builder();
-    two.follow_line(&path[..30], &[]);
-    two.follow_line(&path[30..], &[]);
-    assert!(t.times.last().unwrap() < two.time(), "the turn ({} s) is no faster than stopping at it ({} s)", t.times.last().unwrap(), two.time());
+    // It slows down to turn: at the corner the speed is a small part of the peak.
+    let speed = |k: usize| ((t.samples[k][0] - t.samples[k - 1][0]).powi(2) + (t.samples[k][1] - t.samples[k - 1][1]).powi(2)).sqrt() * RATE;
+    let corner = (1..t.samples.len()).find(|&k| t.samples[k][1] > 1e-9).expect("the second leg");
+    let peak = (1..t.samples.len()).map(speed).fold(0.0, f64::max);
+    assert!(speed(corner) < 0.2 * peak, "{} rad/s at the corner, peak {peak}", speed(corner));
 }
