@@ -1,21 +1,24 @@
 //! Both arms at once: the timeline of a parallel plan. Each step is timed
 //! as in a sequential plan; then its pick (the leading segments that move
 //! no joint the arms share, up to the transfer: preshape, transit to the
-//! part, approach, grasp, lift) starts as early as the other arm allows,
-//! while the previous step is still inserting and retreating, and the rest
-//! (the transfer, which may turn the waist, the insertion, the release, the
-//! retreat and the way home) starts when every earlier step has ended.
+//! part, approach, grasp, lift) starts as soon as its arm is free and no
+//! earlier segment turns the waist any more, while the other arm is still
+//! at work; the rest (the transfer, the insertion, the release, the retreat
+//! and the way home) starts once the previous step's hand has retreated
+//! from the part it placed, or, when it turns the waist, once every earlier
+//! step has ended.
 //!
 //! Why this is sound: the step planner plans a parallel step with the
-//! waist locked outside its transfer, and every step with the other arm at
-//! rest at its home joints ([`super::steps`]). A pick is therefore valid on
-//! its own; it only has to miss the other arm, and the part that arm
-//! holds, as they really move meanwhile. Each candidate start is checked at
-//! every 10 ms sample with the robot's collision model (both arms, the
-//! parts in both hands); where a sample collides the pick starts 0.1 s
-//! later, at the latest when the previous step has ended (no overlap: the
-//! situation it was planned in). The waist moves only in segments no other
-//! segment overlaps.
+//! waist locked where it can (the transfer and the retreat may turn it), and
+//! every step with the other arm at rest at its home joints
+//! ([`super::steps`]). A block of a step is therefore valid on its own; it
+//! only has to miss the other arm, the part that arm holds and the parts
+//! still waiting on the table, as they really are meanwhile. Each candidate
+//! start is checked at every 10 ms sample with the robot's collision model
+//! (both arms, the parts in both hands); where a sample collides the block
+//! starts 0.1 s later, at the latest when every earlier step has ended (no
+//! overlap: the situation it was planned in). The waist moves only in
+//! segments no other segment overlaps.
 
 use super::steps::{MotionPlan, PlannedStep};
 use super::timing::{side_of, time_segment, Columns, SAMPLE_RATE};
@@ -287,8 +290,8 @@ fn compose(start: &[f64], timed: &[TimedStep], placements: &[Placement], open: [
     let end = timed.iter().zip(placements).map(|(t, p)| end_of(p, t)).max().unwrap_or(0);
     let mut states = vec![start.to_vec(); end + 1];
     let mut openings = vec![open; end + 1];
-    // Steps in order: a later step's writes of the shared columns come later
-    // in time (the rest of a step starts when every earlier one has ended).
+    // Overlapping blocks write the shared columns (the waist) with the same
+    // value: it turns only in blocks nothing overlaps.
     let mut writes: Vec<(usize, usize, usize)> = Vec::new();
     for (s, (t, p)) in timed.iter().zip(placements).enumerate() {
         for l in 1..t.samples.len() {
