@@ -4,7 +4,6 @@
 
 use crate::common::{round_peg_scene, scratch};
 use kumitate::math::{Pose, Vec3};
-use kumitate::motion::overlap::ScheduleMode;
 use kumitate::motion::steps::MotionPlan;
 use kumitate::motion::trajectory::Trajectory;
 use kumitate::robot::Robot;
@@ -25,11 +24,7 @@ struct Planned {
 }
 
 fn plan_and_simulate(scene: Scene) -> Planned {
-    plan_and_simulate_scheduled(scene, ScheduleMode::default())
-}
-
-fn plan_and_simulate_scheduled(scene: Scene, schedule: ScheduleMode) -> Planned {
-    let crate::common::PlannedMotion { robot, motion, trajectory, spans } = crate::common::planned_motion_scheduled(&scene, schedule);
+    let crate::common::PlannedMotion { robot, motion, trajectory, spans } = crate::common::planned_motion(&scene);
     let report = execute(&scene, &robot, &motion, &trajectory, &spans).expect("simulation");
     Planned { scene, robot, motion, trajectory, spans, report }
 }
@@ -62,12 +57,9 @@ fn square_peg_scene() -> Scene {
 
 fn square_peg() -> &'static Planned {
     static PLANNED: OnceLock<Planned> = OnceLock::new();
-    // One arm at a time: with both arms at once the step planner hands the
-    // peg to the left arm (the other arm than the block's), which reaches it
-    // with the waist locked, and that insertion jams 1.3 to 2.3 mm above the
-    // pocket's floor (README, Known limitations); this test is about the
-    // compliant insertion, as the right arm makes it.
-    PLANNED.get_or_init(|| plan_and_simulate_scheduled(square_peg_scene(), ScheduleMode::Sequential))
+    // Both arms at once (the default): the peg goes to the other arm than
+    // the block's, which reaches it with the waist locked.
+    PLANNED.get_or_init(|| plan_and_simulate(square_peg_scene()))
 }
 
 fn verdict<'a>(report: &'a SimulationReport, part: &str) -> &'a StepVerdict {

@@ -203,7 +203,12 @@ pub fn plan_steps_excluding(scene: &Scene, robot: Arc<Robot>, grasps: &[Arc<Gras
 }
 
 /// [`plan_steps_excluding`] with any joint planner (OMPL, or a scripted one in tests).
-pub fn plan_steps_with(scene: &Scene, robot: Arc<Robot>, grasps: &[Arc<GraspSet>], sequence: &SequenceResult, options: StepOptions, excluded: &[(usize, usize)], planner: &dyn JointPlanner) -> Result<MotionPlan> {
+pub fn plan_steps_with(scene: &Scene, robot: Arc<Robot>, grasps: &[Arc<GraspSet>], sequence: &SequenceResult, mut options: StepOptions, excluded: &[(usize, usize)], planner: &dyn JointPlanner) -> Result<MotionPlan> {
+    // One moved part has no other step to overlap: it is planned one arm at a
+    // time, with the waist free (the plan records the mode it was planned in).
+    if scene.parts.iter().filter(|p| !p.fixed).count() < 2 {
+        options.schedule = ScheduleMode::Sequential;
+    }
     let context = Context { excluded, scene, robot, grasps, options, base: scene.robot.base, planner };
     // Grasps excluded by the caller are reported, not silently dropped.
     let mut fallbacks: Vec<Fallback> = excluded
