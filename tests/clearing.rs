@@ -153,10 +153,11 @@ fn the_slider_slides_home_into_a_base_held_by_a_fixture() {
     let insertion = assert_slid_into_place(&plan, status, &stderr);
     // Not wedged: the back-off stays far from its 20 mm cap. Its peak contact
     // force is above the insertion's limit since both arms' timing landed
-    // (36-38 N, 20 N before; the axial part 27 N): the slider is pinched
-    // between roof and slab on the way in. The cause is not isolated (not the
-    // insertion's own timing, the approach, lift or hand speeds, nor the
-    // finger armature); see the issue note. A free base must still not be
-    // pushed past the limit (the test above).
+    // (36-38 N, 20 N before; the axial part 27 N), and it ends still pressed
+    // against its block. Bisected to the Cartesian lines' forward/backward
+    // timing (with the old trapezoid: 20.9 N; with the new timing and no
+    // corner caps: 35.7 N); not to the approach, lift or hand speeds, nor the
+    // finger armature. A free base must still not be pushed past the limit
+    // (the test above).
     assert!(insertion["largest_backoff_mm"].as_f64().unwrap() < 10.0, "wedged: {insertion}");
 }
