@@ -292,18 +292,14 @@ pub struct PlannedMotion {
     pub spans: Vec<Vec<(f64, f64)>>,
 }
 
+/// The scene planned end to end with the default options (both arms at once).
 pub fn planned_motion(scene: &kumitate::scene::Scene) -> PlannedMotion {
-    planned_motion_scheduled(scene, kumitate::motion::overlap::ScheduleMode::default())
-}
-
-/// [`planned_motion`] with the arms scheduled as `schedule` says.
-pub fn planned_motion_scheduled(scene: &kumitate::scene::Scene, schedule: kumitate::motion::overlap::ScheduleMode) -> PlannedMotion {
     use kumitate::sequence::{self, Search, SequenceOptions};
     let robot = std::sync::Arc::new(kumitate::robot::Robot::load(&kumitate::robot::Robot::bundled_path()).expect("robot"));
     let sets = kumitate::grasp::plan_scene(scene, &kumitate::grasp::Gripper::bundled(), 0, false);
     let contacts = kumitate::scene::ContactGraph::build(scene);
     let seq = sequence::plan(scene, &contacts, &sets, SequenceOptions::default(), Search::Subsets, None).expect("sequence");
-    let motion = kumitate::motion::steps::plan_steps(scene, robot.clone(), &sets, &seq, kumitate::motion::steps::StepOptions { schedule, ..Default::default() }).expect("motion");
+    let motion = kumitate::motion::steps::plan_steps(scene, robot.clone(), &sets, &seq, kumitate::motion::steps::StepOptions::default()).expect("motion");
     let (trajectory, spans) = kumitate::motion::timing::build_trajectory(&robot, &motion);
     PlannedMotion { robot, motion, trajectory, spans }
 }
