@@ -28,10 +28,12 @@ struct Both {
 }
 
 fn plan_both(name: &str) -> Both {
-    let scene = scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(format!("{name}.toml"))).expect("scene");
+    let mut scene = scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(format!("{name}.toml"))).expect("scene");
     let robot = Arc::new(Robot::load(&Robot::bundled_path()).expect("robot"));
     let sets = plan_scene(&scene, &Gripper::bundled(), 0, false);
     let seq = sequence::plan(&scene, &ContactGraph::build(&scene), &sets, SequenceOptions::default(), Search::Subsets, None).expect("sequence");
+    // The layout `kumitate plan` gives the order.
+    kumitate::pipeline::lay_out_for_the_order(&mut scene, &sets, &seq, true).expect("layout");
     let timed = |schedule: ScheduleMode| {
         let motion = plan_steps(&scene, robot.clone(), &sets, &seq, StepOptions { schedule, ..Default::default() }).unwrap_or_else(|e| panic!("{name}: {e}"));
         let (trajectory, spans) = build_trajectory(&robot, &motion);

@@ -52,6 +52,13 @@ fn plan_on_soma3_writes_a_verified_plan_that_replays() {
     schedule_matches_the_steps(&plan, &std::fs::read_to_string(dir.join("schedule.svg")).unwrap());
     // The rest of the document (docs/outputs.md).
     assert_eq!(plan["order"], serde_json::json!(["T", "Tri", "Z"]), "the unique optimum is what the robot executes");
+    // The waiting parts alternate between the robot's right and left in the
+    // order of insertion (world y, the robot's base being at y = 0 here), so
+    // the arms take turns and the next pick overlaps the last insertion.
+    let arms: Vec<&str> = steps.iter().map(|s| s["arm"].as_str().unwrap()).collect();
+    assert!(arms.windows(2).all(|w| w[0] != w[1]), "the arms take turns: {arms:?}");
+    let sides: Vec<bool> = steps.iter().map(|s| s["start_pose"]["xyz"][1].as_f64().unwrap() >= 0.0).collect();
+    assert!(sides.windows(2).all(|w| w[0] != w[1]), "the parts wait on alternate sides: {sides:?}");
     assert_eq!((plan["seed"].as_u64(), plan["graspability"].as_str()), (Some(0), Some("geometric")));
     assert!(plan["fallbacks"].is_array());
     assert_eq!(plan["trajectory"]["sample_rate_hz"], 100.0);

@@ -25,9 +25,11 @@ const SCENES: [(&str, f64); 3] = [("soma3", 12.0), ("soma5", 20.0), ("switch", 2
 pub fn makespans(scenes: &Path, out: &mut Measured) -> Result<()> {
     let robot = Arc::new(Robot::load(&Robot::bundled_path())?);
     for (name, target) in SCENES {
-        let scene = scene::load(&scenes.join(format!("{name}.toml")))?;
+        let mut scene = scene::load(&scenes.join(format!("{name}.toml")))?;
         let sets = grasp::plan_scene(&scene, &Gripper::bundled(), 0, false);
         let seq = sequence::plan(&scene, &ContactGraph::build(&scene), &sets, SequenceOptions::default(), Search::Subsets, None)?;
+        // The layout `kumitate plan` gives the order (turned for their grasps, on alternate sides).
+        crate::pipeline::lay_out_for_the_order(&mut scene, &sets, &seq, robot.arms.len() >= 2)?;
         let mut timed = Vec::new();
         for schedule in [ScheduleMode::Parallel, ScheduleMode::Sequential] {
             let started = Instant::now();

@@ -1,10 +1,12 @@
 //! The layout the sequence asks for: waiting parts turned so that a grasp the
-//! assembly leaves accessible is free on the table.
+//! assembly leaves accessible is free on the table, and on alternate sides of
+//! the table so that both arms can work at once.
 
 use crate::error::{Error, Result};
 use crate::grasp::{self, GraspSet};
 use crate::math::{Pose, Rotation, Vec3};
-use crate::scene::{layout, Scene};
+use crate::scene::layout::{self, Side};
+use crate::scene::Scene;
 use crate::sequence::SequenceResult;
 use std::sync::Arc;
 
@@ -13,8 +15,10 @@ use std::sync::Arc;
 /// order is free of the table (a post lying down, grasped from the side in the
 /// assembly) is turned onto the resting face that frees the most of them; the
 /// layout is then redone. Parts with a free accessible grasp keep their
-/// orientation. Returns the names of the parts turned.
-pub(super) fn orient_waiting_parts_for_their_grasps(scene: &mut Scene, sets: &[Arc<GraspSet>], result: &SequenceResult) -> Result<Vec<String>> {
+/// orientation. With `two_arms`, waiting parts also alternate between the
+/// robot's left and right in the order of insertion
+/// ([`alternating_sides`]). Returns the names of the parts turned.
+pub fn lay_out_for_the_order(scene: &mut Scene, sets: &[Arc<GraspSet>], result: &SequenceResult, two_arms: bool) -> Result<Vec<String>> {
     let Some(best) = result.orders.first().filter(|o| o.score > 0.0) else { return Ok(Vec::new()) };
     let table = grasp::Obstacles::new(Some(scene.table.height), &[]);
     let free_grasps = |part: usize, rotation: &Rotation| -> usize {
@@ -44,10 +48,39 @@ pub(super) fn orient_waiting_parts_for_their_grasps(scene: &mut Scene, sets: &[A
             turned.push(p.name.clone());
         }
     }
-    if !turned.is_empty() {
+    let sides = if two_arms { alternating_sides(scene, &best.order) } else { vec![None; scene.parts.len()] };
+    let moved = sides.iter().enumerate().any(|(i, s)| s.is_some_and(|s| Some(s) != current_side(scene, i)));
+    if !turned.is_empty() || moved {
         let path = scene.path.display().to_string();
-        layout::assign_start_poses_preferring(scene, |i, _| choice[i]).map_err(|reason| Error::Infeasible(format!("{path}: {reason}")))?;
+        layout::assign_start_poses_on_sides(scene, |i, _| choice[i], |i| sides[i]).map_err(|reason| Error::Infeasible(format!("{path}: {reason}")))?;
     }
     Ok(turned)
+}
+
+/// The side of the table part `i` waits on now (`None`: a fixed part).
+fn current_side(scene: &Scene, i: usize) -> Option<Side> {
+    let p = &scene.parts[i];
+    let centre = p.solid.world_aabb(&p.start).center();
+    (!p.fixed).then(|| Side::of(&scene.robot.base, &[centre.x, centre.y]))
+}
+
+/// Both arms at once need the next part on the other arm's side: the side
+/// each automatically laid-out part should wait on, alternating along
+/// `order` from the side its first moved part waits on now (a part whose
+/// start the scene gives keeps it, and the alternation goes on from there;
+/// fixed parts are skipped).
+fn alternating_sides(scene: &Scene, order: &[usize]) -> Vec<Option<Side>> {
+    let mut sides = vec![None; scene.parts.len()];
+    let mut next: Option<Side> = None;
+    for &i in order {
+        let Some(now) = current_side(scene, i) else { continue };
+        let p = &scene.parts[i];
+        let side = if p.start_is_auto { next.unwrap_or(now) } else { now };
+        if p.start_is_auto {
+            sides[i] = Some(side);
+        }
+        next = Some(side.other());
+    }
+    sides
 }
 

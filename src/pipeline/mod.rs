@@ -8,6 +8,7 @@ mod simulation;
 pub mod stages;
 mod summary;
 
+pub use layout::lay_out_for_the_order;
 pub use simulation::{simulate, Replayed, ReplayOptions};
 pub use stages::SequenceStage;
 
@@ -98,7 +99,7 @@ pub fn plan(scene_path: &Path, out: Option<&Path>, options: &PipelineOptions) ->
     let mut run = Run::start(scene_path, out, options)?;
     let sets = run.grasps()?;
     let (result, sequence_report) = run.sequence(&sets)?;
-    let turned = layout::orient_waiting_parts_for_their_grasps(&mut run.scene, &sets, &result)?;
+    let turned = layout::lay_out_for_the_order(&mut run.scene, &sets, &result, run.robot.arms.len() >= 2)?;
     if !turned.is_empty() {
         run.say(&format!("layout               {} wait(s) turned so that a grasp the assembly leaves accessible is free on the table", turned.join(", ")));
     }

@@ -94,6 +94,14 @@ pub fn assign_start_poses(scene: &mut Scene) -> Result<Vec<String>, String> {
 /// pick another of the part's resting orientations (an index into the slice)
 /// than the default one.
 pub fn assign_start_poses_preferring(scene: &mut Scene, prefer: impl Fn(usize, &[RestingOrientation]) -> Option<usize>) -> Result<Vec<String>, String> {
+    assign_start_poses_on_sides(scene, prefer, |_| None)
+}
+
+/// [`assign_start_poses_preferring`], where `side(part index)` may ask for the
+/// robot's left (`Side::Left`: +y in the robot base frame) or right side of
+/// the table: the nearest free place on that side, or anywhere when that side
+/// has none.
+pub fn assign_start_poses_on_sides(scene: &mut Scene, prefer: impl Fn(usize, &[RestingOrientation]) -> Option<usize>, side: impl Fn(usize) -> Option<Side>) -> Result<Vec<String>, String> {
     let warnings = Vec::new();
     let footprint = |aabb: &Aabb| [aabb.mins.x, aabb.mins.y, aabb.maxs.x, aabb.maxs.y];
     let mut occupied: Vec<[f64; 4]> = Vec::new();
@@ -131,12 +139,13 @@ pub fn assign_start_poses_preferring(scene: &mut Scene, prefer: impl Fn(usize, &
         // looser when the rotation is not axis-aligned, and the part would hover.
         let local_box = Aabb::from_points(part.solid.surface.vertices.iter().map(|p| oriented * p));
         let half = [0.5 * (local_box.maxs.x - local_box.mins.x), 0.5 * (local_box.maxs.y - local_box.mins.y)];
-        let placed = candidates.iter().find(|c| {
+        let fits = |c: &&[f64; 2]| {
             let fp = [c[0] - half[0], c[1] - half[1], c[0] + half[0], c[1] + half[1]];
-            scene.table.contains_xy(fp[0], fp[1], 0.0)
-                && scene.table.contains_xy(fp[2], fp[3], 0.0)
-                && occupied.iter().all(|o| separated(&fp, o, LAYOUT_CLEARANCE))
-        });
+            scene.table.contains_xy(fp[0], fp[1], 0.0) && scene.table.contains_xy(fp[2], fp[3], 0.0) && occupied.iter().all(|o| separated(&fp, o, LAYOUT_CLEARANCE))
+        };
+        let wanted = side(index);
+        let on_side = |c: &&[f64; 2]| wanted.is_none_or(|w| Side::of(&scene.robot.base, c) == w);
+        let placed = candidates.iter().filter(on_side).find(fits).or_else(|| candidates.iter().find(fits));
         let Some(c) = placed else {
             return Err(format!("no free place on the table for part \"{}\": give it a start pose", part.name));
         };
@@ -146,6 +155,36 @@ pub fn assign_start_poses_preferring(scene: &mut Scene, prefer: impl Fn(usize, &
         occupied.push(footprint(&part.solid.world_aabb(&part.start)));
     }
     Ok(warnings)
+}
+
+/// A side of the table as the robot sees it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// +y in the robot base frame (the left arm's).
+    Left,
+    /// -y in the robot base frame.
+    Right,
+}
+
+impl Side {
+    /// The side of the table point `xy` (world, m) from the robot at `base`
+    /// (y = 0 counts as left).
+    pub fn of(base: &Pose, xy: &[f64; 2]) -> Side {
+        let local = base.inverse() * Point3::new(xy[0], xy[1], base.translation.vector.z);
+        if local.y >= 0.0 {
+            Side::Left
+        } else {
+            Side::Right
+        }
+    }
+
+    /// The other side.
+    pub fn other(self) -> Side {
+        match self {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        }
+    }
 }
 
 /// Candidate centres on the table grid within the box `near` ([x0, y0, x1,
