@@ -16,6 +16,7 @@ pub(crate) mod planar;
 pub(crate) mod proximity;
 pub mod self_intersection;
 pub mod solid;
+pub mod stability;
 pub mod sweep;
 
 pub use mesh::TriangleMesh;

@@ -43,6 +43,24 @@ pub fn crossings(solid: &Solid, origin: &Point3, direction: &Vec3, length: f64) 
     hits
 }
 
+/// How far from `origin` along the unit vector `direction` (solid frame) the
+/// segment of `length` first enters the solid through its surface: the
+/// nearest crossing of a triangle that faces the ray (outward normal against
+/// `direction`); `None` when it enters nowhere on the segment. A point that
+/// starts inside enters where it comes back in after leaving.
+pub fn first_entry(solid: &Solid, origin: &Point3, direction: &Vec3, length: f64) -> Option<f64> {
+    let ray = Ray::new(*origin, *direction);
+    let mesh = &solid.query_mesh;
+    mesh.bvh()
+        .leaves(|node| node.cast_ray(&ray, length) <= length)
+        .filter_map(|t| {
+            let tri = mesh.triangle(t);
+            let outward = (tri.b - tri.a).cross(&(tri.c - tri.a));
+            (outward.dot(direction) < 0.0).then(|| tri.cast_local_ray(&ray, length, false)).flatten()
+        })
+        .min_by(f64::total_cmp)
+}
+
 /// Whether the convex `shape` at `shape_pose` overlaps `solid` at `solid_pose`
 /// (both world frame): it crosses the surface, lies inside the solid, or holds
 /// it. Touching counts as overlapping.

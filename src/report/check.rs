@@ -21,6 +21,8 @@ pub struct CheckReport {
     pub planner: crate::scene::PlannerParams,
     pub parts: Vec<PartReport>,
     pub contacts: Vec<ContactReport>,
+    /// The parts moved from their file poses to their rest (docs/scene.md).
+    pub settled: Vec<crate::scene::settle::Settlement>,
     pub warnings: Vec<String>,
 }
 
@@ -147,6 +149,7 @@ pub fn check_report(scene: &Scene, contacts: &ContactGraph) -> CheckReport {
         planner: scene.planner,
         parts,
         contacts,
+        settled: scene.settled.clone(),
         warnings: scene.warnings.clone(),
     }
 }

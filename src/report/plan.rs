@@ -41,6 +41,9 @@ pub struct PlanReport {
     /// The parts held by a fixture at their goals (scene order): no step
     /// moves them; they are obstacles from the start.
     pub fixed_parts: Vec<String>,
+    /// The parts the file leaves floating, moved to where they rest and
+    /// planned there (`planner.settle_limit`; docs/scene.md).
+    pub settled: Vec<crate::scene::settle::Settlement>,
     /// One per moved part, in order.
     pub steps: Vec<StepReport>,
     pub fallbacks: Vec<Fallback>,
@@ -196,6 +199,7 @@ pub fn plan_report(scene: &Scene, robot: &Robot, sequence: super::sequence::Sequ
         sequence,
         order: plan.order.iter().map(|&i| scene.parts[i].name.clone()).collect(),
         fixed_parts: scene.parts.iter().filter(|p| p.fixed).map(|p| p.name.clone()).collect(),
+        settled: scene.settled.clone(),
         steps,
         fallbacks: plan.fallbacks.clone(),
         trajectory_sha256: digests.trajectory_sha256,

@@ -126,4 +126,7 @@ pub struct PlannerSection {
     /// Degrees from vertical within which a contact normal supports a part.
     #[serde(default)]
     pub support_angle: Option<f64>,
+    /// Farthest (scene units) a floating part is moved to its rest; 0: never.
+    #[serde(default)]
+    pub settle_limit: Option<f64>,
 }

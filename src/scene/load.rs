@@ -233,6 +233,7 @@ impl Loader<'_> {
             parts,
             planner,
             warnings: Vec::new(),
+            settled: Vec::new(),
         };
         self.check_interference(&scene)?;
         let mut unit_warnings = Vec::new();
@@ -245,6 +246,18 @@ impl Loader<'_> {
         warnings.extend(unit_warnings.iter().cloned());
         let graph = super::ContactGraph::build(&scene);
         self.check_fixed_parts(&scene, &graph)?;
+        let limit = scene.planner.settle_limit;
+        scene.settled = super::settle::settle(&mut scene, &graph, limit);
+        for s in &scene.settled {
+            let [x, y, z] = s.direction;
+            warnings.push(format!(
+                "part \"{}\" does not rest where the file puts it: it is moved {:.2} mm along ({x:.2}, {y:.2}, {z:.2}) onto {}, where it is stable, and planned there (planner.settle_limit, {:.2} mm, bounds the move; 0 turns it off)",
+                s.part,
+                s.distance * 1e3,
+                s.onto.join(", "),
+                scene.planner.settle_limit * 1e3
+            ));
+        }
         for (i, part) in scene.parts.iter().enumerate() {
             if graph.touches_nothing(i) {
                 warnings.push(format!("part \"{}\" touches neither the table nor another part in the assembly", part.name));
@@ -353,6 +366,11 @@ impl Loader<'_> {
             },
             grasp_sample_density: p.grasp_sample_density.map(|v| self.sample_density(v)).transpose()?.unwrap_or(d.grasp_sample_density),
             support_angle: support_angle.map(f64::to_radians).unwrap_or(d.support_angle),
+            settle_limit: match p.settle_limit {
+                Some(v) if v == 0.0 => 0.0,
+                Some(v) => self.length("planner.settle_limit", self.positive("planner.settle_limit", v)?)?,
+                None => d.settle_limit,
+            },
         })
     }
 

@@ -7,6 +7,7 @@ pub mod contact_graph;
 pub(crate) mod file;
 pub mod layout;
 mod load;
+pub mod settle;
 
 pub use contact_graph::{ContactGraph, PairContact};
 pub use load::{load, load_str, load_str_for_robot, read_scene_file, MAX_SCENE_BYTES};
@@ -114,6 +115,10 @@ pub struct PlannerParams {
     /// Largest angle of a supporting contact normal from vertical, radians (default 30 degrees).
     #[serde(rename = "support_angle_rad")]
     pub support_angle: f64,
+    /// Farthest a part the CAD leaves floating is moved to its rest, m
+    /// (default 5 mm; 0: never; [`settle`]).
+    #[serde(rename = "settle_limit_m")]
+    pub settle_limit: f64,
 }
 
 impl Default for PlannerParams {
@@ -125,6 +130,7 @@ impl Default for PlannerParams {
             contact_tolerance: 0.0005,
             grasp_sample_density: 0.7,
             support_angle: 30f64.to_radians(),
+            settle_limit: settle::DEFAULT_SETTLE_LIMIT,
         }
     }
 }
@@ -152,6 +158,9 @@ pub struct Scene {
     pub planner: PlannerParams,
     /// Things that are legal but suspicious.
     pub warnings: Vec<String>,
+    /// The parts moved from their CAD poses to where they rest (their
+    /// `goal` is the rest; [`settle`]).
+    pub settled: Vec<settle::Settlement>,
 }
 
 impl Scene {

@@ -7,7 +7,9 @@ pub mod assemblability;
 pub mod best_first;
 pub mod evaluate;
 pub mod search;
-pub mod stability;
+/// The paper's stability S (it lives with the geometry: the scene's loader
+/// uses it too, to settle parts the CAD leaves floating).
+pub use crate::geometry::stability;
 
 pub use evaluate::{AssemblabilityMode, Evaluator, SequenceOptions, StepEval, DEFAULT_MAX_ORDERS};
 pub use search::Search;
