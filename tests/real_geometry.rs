@@ -117,6 +117,27 @@ fn plumbers_block_orders_respect_the_precedence_of_its_geometry() {
     assert!((step("bolt_left").direction - Vec3::z()).norm() < 1e-6, "{:?}", step("bolt_left").direction);
 }
 
+#[test]
+fn duct_orders_put_the_base_and_the_cap_before_the_bolts_that_clamp_them() {
+    // The loader settles the six bolts 2.5 mm onto the cap's flange
+    // (tests/settle.rs); there they are stable, and every co-optimal order
+    // is the README's: base, cap along its 30-degree axis, then the bolts.
+    let scene = load(&manifest_dir().join("scenes/realcad/duct.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let (_, result) = sequence(&scene);
+    assert!(result.best > 0.0 && !result.optimal.is_empty(), "the duct can be assembled");
+    // Any order of the six bolts after base and cap: 6! = 720.
+    assert_eq!(result.optimal_count, 720);
+    for order in &result.optimal {
+        let names = names(&scene, order);
+        assert_eq!(&names[..2], ["base", "cap"], "{names:?}");
+        assert!(names[2..].iter().all(|n| n.starts_with("clip")), "{names:?}");
+    }
+    let first = &result.optimal[0];
+    let cap = &first_order_steps(&result, first)[1];
+    let axis = Vec3::new(0.5, 0.0, 3f64.sqrt() / 2.0);
+    assert!((cap.direction - axis).norm() < 1e-3, "the cap comes along (0.5, 0, 0.87): {:?}", cap.direction);
+}
+
 fn first_order_steps<'a>(result: &'a SequenceResult, order: &[usize]) -> &'a [std::sync::Arc<kumitate::sequence::StepEval>] {
     &result.orders.iter().find(|o| o.order == order).expect("the optimum is listed").steps
 }

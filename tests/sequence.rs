@@ -591,9 +591,11 @@ fn searches_agree_on_random_polycube_assemblies() {
 
 
 /// A tie that appears only after a dominated prefix. Both orders reach {p1, p2, p3}:
-/// p2, p1, p3 with minima (S 0.46, G 40, A 100) and p2, p3, p1 with (0.46, 65, 100),
-/// which dominates it. The last step, p0, has G 36, so both orders end at
-/// (0.46, 36, 100): they tie, and both are optimal.
+/// p2, p1, p3 with minima (S 0.46, G 65, A 100) and p2, p3, p1 with (0.46, 100, 100),
+/// which dominates it. The last step, p0, has G 64, so both orders end at
+/// (0.46, 64, 100): they tie, and both are optimal (grasps of seed 14; the
+/// counts moved with the 64-sample minimum of grasp sampling, and seed 7's
+/// no longer made the tie).
 #[test]
 fn subsets_search_keeps_ties_that_appear_after_a_dominated_prefix() {
     let parts: Vec<(String, Vec<[i64; 3]>)> = vec![
@@ -604,11 +606,19 @@ fn subsets_search_keeps_ties_that_appear_after_a_dominated_prefix() {
     ];
     let text = scene_toml("late_tie", 30.0, &parts);
     let scene = kumitate::scene::load_str(&text, Path::new("late_tie.toml")).expect("scene loads");
-    let p = prepare(scene, 7);
+    let p = prepare(scene, 14);
     let permutations = p.plan(Search::Permutations);
     let subsets = p.plan(Search::Subsets);
     // The premise: the two orders tie in the reference search.
     assert_eq!(permutations.optimal, vec![vec![2, 1, 3, 0], vec![2, 3, 1, 0]], "premise (grasp counts depend on the seed)");
+    // And the first's prefix is dominated: the same S and A, fewer grasps.
+    let prefix_minima = |order: &[usize]| {
+        let steps = &permutations.orders.iter().find(|o| o.order == order).expect("listed").steps[..3];
+        let min = |f: &dyn Fn(&kumitate::sequence::StepEval) -> f64| steps.iter().map(|s| f(s)).fold(f64::INFINITY, f64::min);
+        (min(&|s| s.stability), min(&|s| s.graspability as f64), min(&|s| s.assemblability))
+    };
+    let (dominated, dominating) = (prefix_minima(&[2, 1, 3, 0]), prefix_minima(&[2, 3, 1, 0]));
+    assert!(dominated.0 == dominating.0 && dominated.2 == dominating.2 && dominated.1 < dominating.1, "premise: {dominated:?} against {dominating:?}");
     assert!(ties(subsets.best, permutations.best));
     assert_eq!(subsets.optimal, permutations.optimal, "the subset search lists every tied optimum");
 }

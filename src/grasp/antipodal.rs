@@ -16,6 +16,11 @@ pub const MERGE_ANGLE: f64 = 10.0 * std::f64::consts::PI / 180.0;
 /// Most surface samples drawn on one solid, whatever its area and the sample
 /// density: a huge part must not ask for billions of rays.
 pub const MAX_SURFACE_SAMPLES: usize = 200_000;
+/// Fewest surface samples drawn on one solid: a small part must not get a
+/// handful (the duct's 32 x 23 x 40 mm bolts got 18 at 0.7 per cm^2, and
+/// which of the mirror-image bolts kept an accessible grasp came down to
+/// where those few fell).
+pub const MIN_SURFACE_SAMPLES: usize = 64;
 
 /// A force-closure contact pair.
 #[derive(Debug, Clone, PartialEq)]
@@ -72,14 +77,14 @@ pub struct AxisParams {
 }
 
 /// Area-uniform random points on the surface and their triangle's outward
-/// normal: `density_per_cm2` of them per cm^2, at least one and at most
-/// [`MAX_SURFACE_SAMPLES`].
+/// normal: `density_per_cm2` of them per cm^2, at least
+/// [`MIN_SURFACE_SAMPLES`] and at most [`MAX_SURFACE_SAMPLES`].
 pub fn surface_samples(solid: &Solid, density_per_cm2: f64, rng: &mut Rng) -> Vec<(Point3, Vec3)> {
     let mesh = &solid.surface;
     let areas: Vec<f64> = (0..mesh.triangles.len()).map(|t| mesh.area(t)).collect();
     let total: f64 = areas.iter().sum();
     let cumulative: Vec<f64> = areas.iter().scan(0.0, |acc, a| { *acc += a; Some(*acc) }).collect();
-    let count = (total * 1e4 * density_per_cm2).round().clamp(1.0, MAX_SURFACE_SAMPLES as f64) as usize;
+    let count = (total * 1e4 * density_per_cm2).round().clamp(MIN_SURFACE_SAMPLES as f64, MAX_SURFACE_SAMPLES as f64) as usize;
     (0..count)
         .map(|_| {
             let target = rng.uniform() * total;

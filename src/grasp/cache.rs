@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 /// Bumped whenever grasp planning changes its results.
-const CACHE_VERSION: u32 = 5;
+const CACHE_VERSION: u32 = 6;
 
 /// Entries kept in the cache folder; the least recently written go first.
 pub const MAX_ENTRIES: usize = 500;
