@@ -302,7 +302,7 @@ fn the_schedule_hands_out_each_samples_moments_as_a_scan_of_every_step_finds_the
             let mut t = [0; 10].map(|_| pick(samples));
             t.sort();
             let side = [None, Some(0), Some(1)][pick(3)];
-            Marks { side, wake: t[0], held: (t[1], t[6]), transfer: (t[2], t[3]), insert: (t[4], t[5]), retreat: (t[7], t[8]), settled: t[9] }
+            Marks { side, wake: t[0], held: (t[1], t[6]), transfer: (t[2], t[3]), insert: (t[4], t[5]), retreat: (t[7], t[8]), settled: t[9], giver: None }
         })
         .collect();
     let mut schedule = Schedule::new(&marks);

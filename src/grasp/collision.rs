@@ -144,6 +144,18 @@ pub fn hand_collision(hand: &HandShape, tcp_world: &Pose, obstacles: &Obstacles)
     None
 }
 
+/// Whether two hands overlap, each with its TCP at a world pose: two grasps
+/// of one part held at once (a handover), checked box against box.
+pub fn hands_collide(a: &HandShape, tcp_a: &Pose, b: &HandShape, tcp_b: &Pose) -> bool {
+    if !a.aabb.transform_by(tcp_a).intersects(&b.aabb.transform_by(tcp_b)) {
+        return false;
+    }
+    a.boxes.iter().any(|(_, local_a, box_a)| {
+        let pose_a = tcp_a * local_a;
+        b.boxes.iter().any(|(_, local_b, box_b)| query::intersection_test(&pose_a, box_a, &(tcp_b * local_b), box_b).unwrap_or(true))
+    })
+}
+
 /// How far the hand (TCP at `tcp_world`) must move along the unit vector
 /// `direction` (world) before every one of its boxes is farther than
 /// `tolerance` from every solid (at world poses) for good: where a retreat

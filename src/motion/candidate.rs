@@ -46,16 +46,16 @@ pub(super) struct Candidate<'a> {
 /// The hand of one step: its finger joints (configuration indices) and links,
 /// its stroke (m), and the finger joint values (m from fully open) before the
 /// grasp (`open`: the part's width plus a clearance) and holding it (`closed`).
-struct Fingers {
-    joints: Vec<usize>,
-    links: Vec<usize>,
-    stroke: f64,
-    open: f64,
-    closed: f64,
+pub(super) struct Fingers {
+    pub joints: Vec<usize>,
+    pub links: Vec<usize>,
+    pub stroke: f64,
+    pub open: f64,
+    pub closed: f64,
 }
 
 impl Fingers {
-    fn of(c: &Context, arm: &Arm, width: f64) -> Fingers {
+    pub fn of(c: &Context, arm: &Arm, width: f64) -> Fingers {
         let model = &c.robot.model;
         let names = c.robot.grippers.get(&arm.name).cloned().unwrap_or_default();
         let joints = names.iter().filter_map(|j| model.joint(j).and_then(|i| model.joints[i].q_index)).collect();
@@ -68,7 +68,7 @@ impl Fingers {
     }
 
     /// `q` with the fingers at `value`.
-    fn set(&self, q: &[f64], value: f64) -> Vec<f64> {
+    pub fn set(&self, q: &[f64], value: f64) -> Vec<f64> {
         let mut out = q.to_vec();
         for &g in &self.joints {
             out[g] = value;
@@ -78,7 +78,7 @@ impl Fingers {
 }
 
 /// The hand turned 180 degrees about its approach axis.
-fn flip() -> Pose {
+pub(super) fn flip() -> Pose {
     Pose::from_parts(Default::default(), Rotation::from_axis_angle(&Vec3::z_axis(), std::f64::consts::PI))
 }
 
@@ -100,21 +100,21 @@ pub(super) fn plan_step(c: &Context, cand: &Candidate) -> Outcome<PlannedStep> {
 
 fn step(c: &Context, cand: &Candidate, hand: &Fingers, flipped: bool, tcp: Pose, (configurations, segments, ik): (KeyConfigurations, Vec<Segment>, IkStats)) -> PlannedStep {
     let carried = Some(super::overlap::Carried(Worlds::held(c, cand, &tcp, hand)));
-    PlannedStep { part: cand.part, arm: cand.arm.name.clone(), grasp_id: cand.grasp_id, flipped, tcp_in_part: tcp, direction: cand.direction, configurations, segments, ik, carried }
+    PlannedStep { part: cand.part, arm: cand.arm.name.clone(), grasp_id: cand.grasp_id, flipped, tcp_in_part: tcp, direction: cand.direction, configurations, segments, ik, carried, handover: None }
 }
 
 /// The TCP's key poses of a step, world frame.
-struct KeyPoses {
-    grasp_start: Pose,
-    pregrasp: Pose,
-    lift: Pose,
-    grasp_goal: Pose,
-    preinsert: Pose,
-    retreat: Pose,
+pub(super) struct KeyPoses {
+    pub grasp_start: Pose,
+    pub pregrasp: Pose,
+    pub lift: Pose,
+    pub grasp_goal: Pose,
+    pub preinsert: Pose,
+    pub retreat: Pose,
 }
 
 impl KeyPoses {
-    fn new(c: &Context, cand: &Candidate, tcp: &Pose) -> KeyPoses {
+    pub fn new(c: &Context, cand: &Candidate, tcp: &Pose) -> KeyPoses {
         let o = c.options;
         let p = &c.scene.parts[cand.part];
         let back = |pose: Pose, d: f64| pose * Pose::translation(0.0, 0.0, -d);
@@ -150,15 +150,15 @@ fn retreat_distance(c: &Context, cand: &Candidate, tcp_goal: &Pose) -> f64 {
 /// The obstacles of a step, robot base frame: before the pick (this part at
 /// its start), while carrying (without it; it is `attached` to the hand),
 /// and after the release (this part at its goal).
-struct Worlds {
-    with_part: Arc<Vec<Obstacle>>,
-    without_part: Arc<Vec<Obstacle>>,
-    after: Arc<Vec<Obstacle>>,
-    attached: Attached,
+pub(super) struct Worlds {
+    pub with_part: Arc<Vec<Obstacle>>,
+    pub without_part: Arc<Vec<Obstacle>>,
+    pub after: Arc<Vec<Obstacle>>,
+    pub attached: Attached,
 }
 
 impl Worlds {
-    fn new(c: &Context, cand: &Candidate, tcp: &Pose, hand: &Fingers) -> Worlds {
+    pub fn new(c: &Context, cand: &Candidate, tcp: &Pose, hand: &Fingers) -> Worlds {
         let scene = c.scene;
         let p = &scene.parts[cand.part];
         let mut others: Vec<(usize, Pose)> = cand.placed.iter().map(|&i| (i, scene.parts[i].goal)).collect();
@@ -172,7 +172,7 @@ impl Worlds {
     }
 
     /// The part attached to the hand holding it at `tcp` (the TCP in the part frame).
-    fn held(c: &Context, cand: &Candidate, tcp: &Pose, hand: &Fingers) -> Attached {
+    pub fn held(c: &Context, cand: &Candidate, tcp: &Pose, hand: &Fingers) -> Attached {
         let p = &c.scene.parts[cand.part];
         Attached { name: p.name.clone(), link: cand.arm.tcp_link, pose_in_link: tcp.inverse(), solid: p.solid.clone(), allowed_links: hand.links.clone() }
     }
@@ -190,21 +190,21 @@ fn world_obstacles(c: &Context, parts: &[(usize, Pose)]) -> Vec<Obstacle> {
 }
 
 /// IK for one arm, with statistics.
-struct Solver<'a> {
-    c: &'a Context<'a>,
+pub(super) struct Solver<'a> {
+    pub c: &'a Context<'a>,
     /// The joints the key poses and lines move (the candidate's `locked`
     /// arm, or the whole group).
-    arm: &'a Arm,
+    pub arm: &'a Arm,
     /// The whole arm group (the pre-insert pose, which may turn the waist).
-    whole: &'a Arm,
-    stats: IkStats,
+    pub whole: &'a Arm,
+    pub stats: IkStats,
 }
 
 impl Solver<'_> {
     /// The IK solution nearest to `reference` that is collision-free in
     /// `world` (another branch when the nearest one collides); `at` names the
     /// key pose.
-    fn ik(&mut self, at: &'static str, target_world: &Pose, q_full: &[f64], reference: &[f64], world: &[Obstacle], held: Option<&Attached>) -> Outcome<Vec<f64>> {
+    pub fn ik(&mut self, at: &'static str, target_world: &Pose, q_full: &[f64], reference: &[f64], world: &[Obstacle], held: Option<&Attached>) -> Outcome<Vec<f64>> {
         let (nearest, _) = self.ik_branches(at, target_world, q_full, reference, world, held)?;
         Ok(self.chosen(nearest))
     }
@@ -258,13 +258,13 @@ impl Solver<'_> {
     }
 
     /// `base` (full configuration) with the solver's joints at `group`.
-    fn full(&self, base: &[f64], group: &[f64]) -> Vec<f64> {
+    pub fn full(&self, base: &[f64], group: &[f64]) -> Vec<f64> {
         full_of(self.c, self.arm, base, group)
     }
 
     /// The straight line of `segment` from the group at `from` to `to_world`,
     /// every waypoint IK-solved (the group's joints).
-    fn line(&mut self, segment: SegmentKind, base: &[f64], from: &[f64], to_world: &Pose) -> Outcome<Vec<Vec<f64>>> {
+    pub fn line(&mut self, segment: SegmentKind, base: &[f64], from: &[f64], to_world: &Pose) -> Outcome<Vec<Vec<f64>>> {
         self.line_of(self.arm, segment, base, from, to_world)
     }
 
@@ -282,12 +282,12 @@ impl Solver<'_> {
     /// A solved line as full configurations (the rest of the robot at
     /// `base`), each collision-checked in `world` (with `held` attached,
     /// except where the lifted part still touches its support).
-    fn check(&self, segment: SegmentKind, path: &[Vec<f64>], base: &[f64], world: &[Obstacle], held: Option<&Attached>) -> Outcome<Vec<Vec<f64>>> {
+    pub fn check(&self, segment: SegmentKind, path: &[Vec<f64>], base: &[f64], world: &[Obstacle], held: Option<&Attached>) -> Outcome<Vec<Vec<f64>>> {
         self.check_of(self.arm, segment, path, base, world, held)
     }
 
     /// [`Solver::check`] of a path of the joints of `arm`.
-    fn check_of(&self, arm: &Arm, segment: SegmentKind, path: &[Vec<f64>], base: &[f64], world: &[Obstacle], held: Option<&Attached>) -> Outcome<Vec<Vec<f64>>> {
+    pub fn check_of(&self, arm: &Arm, segment: SegmentKind, path: &[Vec<f64>], base: &[f64], world: &[Obstacle], held: Option<&Attached>) -> Outcome<Vec<Vec<f64>>> {
         let mut out = Vec::with_capacity(path.len());
         for (k, g) in path.iter().enumerate() {
             let q = full_of(self.c, arm, base, g);
@@ -304,7 +304,7 @@ impl Solver<'_> {
 }
 
 /// `base` (full configuration) with `arm`'s joints at `group`.
-fn full_of(c: &Context, arm: &Arm, base: &[f64], group: &[f64]) -> Vec<f64> {
+pub(super) fn full_of(c: &Context, arm: &Arm, base: &[f64], group: &[f64]) -> Vec<f64> {
     let mut q = base.to_vec();
     arm.set_group_values(&c.robot.model, &mut q, group);
     q
@@ -344,20 +344,9 @@ fn solve_lines(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, hand: &Fi
     // The insertion's swept volume was checked by the sequence planner; the part
     // touches its supports at the end, so only the robot is checked here.
     let insert = solver.check(SegmentKind::Insert, &insert, &place_closed, &worlds.without_part, None)?;
-    let retreat_with = |solver: &mut Solver, arm: &Arm| -> Outcome<Vec<Vec<f64>>> {
-        let from = arm.group_values(&solver.c.robot.model, &solver.full(&place_open, &q_insert));
-        let line = solver.line_of(arm, SegmentKind::Retreat, &place_open, &from, &poses.retreat)?;
-        solver.check_of(arm, SegmentKind::Retreat, &line, &place_open, &worlds.without_part, None)
-    };
     let retreat = match retreat_line {
         Some(line) => solver.check(SegmentKind::Retreat, &line, &place_open, &worlds.without_part, None)?,
-        None => {
-            let (line_arm, whole_arm) = (solver.arm, solver.whole);
-            match retreat_with(solver, line_arm) {
-                Ok(found) => found,
-                Err(failure) => retreat_with(solver, whole_arm).map_err(|_| failure)?,
-            }
-        }
+        None => locked_retreat(solver, &place_open, &q_insert, &poses.retreat, &worlds.without_part)?,
     };
     let q_retreat = last(&retreat);
     let whole = |base: &[f64], g: &[f64]| solver.whole.group_values(&solver.c.robot.model, &solver.full(base, g));
@@ -372,6 +361,23 @@ fn solve_lines(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, hand: &Fi
     Ok(Lines { approach, lift, insert, retreat, keys, place_closed })
 }
 
+/// The straight retreat from `q_from` (the solver's joints, the rest of the
+/// robot at `base`) to `to_world`, checked in `world`: with the solver's
+/// (locked) joints first, then, when they cannot make it, with the whole
+/// group (which may turn the waist). The first failure is the one reported.
+pub(super) fn locked_retreat(solver: &mut Solver, base: &[f64], q_from: &[f64], to_world: &Pose, world: &[Obstacle]) -> Outcome<Vec<Vec<f64>>> {
+    let retreat_with = |solver: &mut Solver, arm: &Arm| -> Outcome<Vec<Vec<f64>>> {
+        let from = arm.group_values(&solver.c.robot.model, &solver.full(base, q_from));
+        let line = solver.line_of(arm, SegmentKind::Retreat, base, &from, to_world)?;
+        solver.check_of(arm, SegmentKind::Retreat, &line, base, world, None)
+    };
+    let (line_arm, whole_arm) = (solver.arm, solver.whole);
+    match retreat_with(solver, line_arm) {
+        Ok(found) => Ok(found),
+        Err(failure) => retreat_with(solver, whole_arm).map_err(|_| failure),
+    }
+}
+
 /// The pre-insert configuration and the straight insertion from it. First
 /// from the IK branch nearest the lift; when that line fails (a long
 /// insertion line can cross a wrist singularity from one branch and not from
@@ -383,7 +389,7 @@ fn solve_lines(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, hand: &Fi
 /// with the waist where it is first, then with the whole group, which may
 /// turn it (and the transfer then turns it). Also returns the robot at the
 /// pre-insert pose (fingers closed).
-fn insertion(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, q_closed: &[f64], q_lift: &[f64]) -> Outcome<(Vec<f64>, Vec<Vec<f64>>, Vec<f64>)> {
+pub(super) fn insertion(solver: &mut Solver, poses: &KeyPoses, worlds: &Worlds, q_closed: &[f64], q_lift: &[f64]) -> Outcome<(Vec<f64>, Vec<Vec<f64>>, Vec<f64>)> {
     if solver.arm.dof() < solver.whole.dof() {
         if let Ok(found) = insertion_with(solver, solver.arm, poses, worlds, q_closed, q_lift) {
             return Ok(found);
@@ -475,9 +481,9 @@ fn plan_with_tcp(c: &Context, cand: &Candidate, tcp: &Pose, hand: &Fingers) -> O
 
     let opening = |value: f64| Some(hand.stroke - 2.0 * value);
     let planner = Some(c.options.planner);
-    let moving = |kind: SegmentKind, waypoints: Vec<Vec<f64>>| Segment { kind, planner: None, planning_ms: 0.0, waypoints, gripper_opening: None, blends: Vec::new() };
-    let planned = |(waypoints, planning_ms, blends): (Vec<Vec<f64>>, f64, Vec<f64>)| Segment { kind: SegmentKind::Transit, planner, planning_ms, waypoints, gripper_opening: None, blends };
-    let gripper = |kind: SegmentKind, q: Vec<f64>, value: f64| Segment { kind, planner: None, planning_ms: 0.0, waypoints: vec![q], gripper_opening: opening(value), blends: Vec::new() };
+    let moving = |kind: SegmentKind, waypoints: Vec<Vec<f64>>| Segment { kind, planner: None, planning_ms: 0.0, waypoints, gripper_opening: None, blends: Vec::new(), arm: None };
+    let planned = |(waypoints, planning_ms, blends): (Vec<Vec<f64>>, f64, Vec<f64>)| Segment { kind: SegmentKind::Transit, planner, planning_ms, waypoints, gripper_opening: None, blends, arm: None };
+    let gripper = |kind: SegmentKind, q: Vec<f64>, value: f64| Segment { kind, planner: None, planning_ms: 0.0, waypoints: vec![q], gripper_opening: opening(value), blends: Vec::new(), arm: None };
     let segments = vec![
         gripper(SegmentKind::Preshape, q_open.clone(), hand.open),
         planned(transit),
@@ -497,7 +503,7 @@ fn plan_with_tcp(c: &Context, cand: &Candidate, tcp: &Pose, hand: &Fingers) -> O
 /// (full configurations), its planning time, ms, and its checked blend
 /// deviations (empty when the step options stop at every vertex).
 #[allow(clippy::too_many_arguments)]
-fn plan_joint(c: &Context, arm: &Arm, part: &str, segment: &'static str, base: &[f64], from: &[f64], to: &[f64], world: &Arc<Vec<Obstacle>>, held: Option<&Attached>) -> Outcome<(Vec<Vec<f64>>, f64, Vec<f64>)> {
+pub(super) fn plan_joint(c: &Context, arm: &Arm, part: &str, segment: &'static str, base: &[f64], from: &[f64], to: &[f64], world: &Arc<Vec<Obstacle>>, held: Option<&Attached>) -> Outcome<(Vec<Vec<f64>>, f64, Vec<f64>)> {
     let held_list: Vec<Attached> = held.into_iter().cloned().collect();
     // Prepared once per query: the same verdict as the full-configuration check, faster.
     let checker = GroupCollision::new(&c.robot.model, &c.robot.collision, arm, base, world.clone(), &held_list).map_err(|e| StepFailure::JointPath { segment, status: None, error: Some(e) })?;

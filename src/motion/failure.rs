@@ -35,6 +35,11 @@ pub enum StepFailure {
     NoCandidate { step: usize, part: String },
     /// The run's time limit ran out at step `step` (part `part`).
     TimeLimit { step: usize, part: String },
+    /// No handover could be planned for a part no single arm can pick and
+    /// insert ([`super::handover`]): why (no grasp the giver reaches at the
+    /// pick, none the taker reaches at the goal, no compatible pair at any
+    /// handover pose).
+    NoHandover { reason: String },
 }
 
 impl StepFailure {
@@ -53,6 +58,7 @@ impl StepFailure {
             StepFailure::FailedInSimulation => "failed_in_simulation",
             StepFailure::NoCandidate { .. } => "no_candidate",
             StepFailure::TimeLimit { .. } => "time_limit",
+            StepFailure::NoHandover { .. } => "no_handover",
         }
     }
 
@@ -95,6 +101,7 @@ impl std::fmt::Display for StepFailure {
             StepFailure::FailedInSimulation => write!(f, "excluded: this grasp failed verification in simulation on an earlier attempt"),
             StepFailure::NoCandidate { step, part } => write!(f, "step {step} ({part}): no arm and grasp worked"),
             StepFailure::TimeLimit { step, part } => write!(f, "step {step} ({part}): the time limit ran out"),
+            StepFailure::NoHandover { reason } => write!(f, "handover: {reason}"),
         }
     }
 }
@@ -146,7 +153,7 @@ pub fn explain(fallbacks: &[Fallback]) -> String {
     }
     let mut out = Vec::new();
     for order in orders.iter().take(5) {
-        let mine: Vec<&Fallback> = fallbacks.iter().filter(|f| &f.order == *order && f.grasp_id.is_some() && f.step.is_some()).collect();
+        let mine: Vec<&Fallback> = fallbacks.iter().filter(|f| &f.order == *order && (f.grasp_id.is_some() || matches!(f.failure, StepFailure::NoHandover { .. })) && f.step.is_some()).collect();
         let Some(last_step) = mine.iter().filter_map(|f| f.step).max() else {
             if let Some(f) = fallbacks.iter().find(|f| &f.order == *order) {
                 out.push(format!("  {}: {}", order.join(" <- "), f.reason));
@@ -165,7 +172,9 @@ pub fn explain(fallbacks: &[Fallback]) -> String {
             }
         }
         kinds.sort_by_key(|k| std::cmp::Reverse(k.1));
-        let lines: Vec<String> = kinds.iter().take(4).map(|(_, n, example)| format!("{n} x {example}")).collect();
+        let mut lines: Vec<String> = kinds.iter().filter(|k| !k.0.ends_with("no_handover")).take(4).map(|(_, n, example)| format!("{n} x {example}")).collect();
+        // Why no handover could be planned, always said.
+        lines.extend(at.iter().filter(|f| matches!(f.failure, StepFailure::NoHandover { .. })).map(|f| format!("{}{}", f.arm.as_deref().map(|a| format!("{a} arm giving: ")).unwrap_or_default(), f.reason)));
         let part = at[0].part.as_deref().unwrap_or("?");
         out.push(format!("  {}: step {last_step} ({part}) failed for {} arm/grasp candidates, e.g.\n    {}", order.join(" <- "), at.len(), lines.join("\n    ")));
     }

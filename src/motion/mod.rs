@@ -5,6 +5,7 @@ mod ffi;
 mod candidate;
 pub mod failure;
 pub mod hand;
+pub mod handover;
 pub mod joint_planner;
 pub mod overlap;
 pub mod planner;

@@ -21,7 +21,7 @@
 //! segments no other segment overlaps.
 
 use super::steps::{MotionPlan, PlannedStep};
-use super::timing::{side_of, time_segment, Columns, SAMPLE_RATE};
+use super::timing::{side_of, side_of_arm, time_segment, Columns, SAMPLE_RATE};
 use super::trajectory::Trajectory;
 use crate::math::Pose;
 use crate::robot::collision::{Attached, Obstacle};
@@ -89,12 +89,15 @@ const DELAY_SAMPLES: usize = 10;
 /// which each segment ends, and how many of its samples the pick holds.
 struct TimedStep {
     samples: Vec<Vec<f64>>,
-    openings: Vec<f64>,
+    /// Both hands' openings per sample (only those in `hands` are the step's).
+    openings: Vec<[f64; 2]>,
     ends: Vec<usize>,
     pick: usize,
     /// How many segments the pick holds.
     pick_segments: usize,
-    side: usize,
+    /// The hands (left, right) the step drives: its arm's, and in a
+    /// handover both.
+    hands: [bool; 2],
     /// The trajectory columns of the step's arm group.
     owned: Vec<usize>,
     /// The local samples from the grasp's start to the release's end.
@@ -137,7 +140,7 @@ pub fn build_parallel(robot: &Robot, plan: &MotionPlan) -> (Trajectory, Vec<Vec<
     let mut placements: Vec<Placement> = Vec::new();
     let start = columns.pick(&plan.start);
     for (s, step) in timed.iter().enumerate() {
-        let arm_free = placements.iter().zip(&timed).filter(|(_, t)| t.side == step.side).map(|(p, t)| end_of(p, t)).max().unwrap_or(0);
+        let arm_free = placements.iter().zip(&timed).filter(|(_, t)| t.hands.iter().zip(step.hands).any(|(a, b)| *a && b)).map(|(p, t)| end_of(p, t)).max().unwrap_or(0);
         let all_end = placements.iter().zip(&timed).map(|(p, t)| end_of(p, t)).max().unwrap_or(0);
         // The waist must stay put while the pick runs: after every earlier
         // segment that moves it.
@@ -221,7 +224,7 @@ fn time_steps(robot: &Robot, plan: &MotionPlan, columns: &Columns, shared: &[usi
     plan.steps
         .iter()
         .map(|step| {
-            let side = side_of(step);
+            let hands = hands_of(step);
             let start = step.segments.first().and_then(|s| s.waypoints.first()).cloned().unwrap_or_else(|| plan.start.clone());
             let mut b = columns.builder(&start, openings);
             let mut ends = Vec::with_capacity(step.segments.len());
@@ -232,14 +235,19 @@ fn time_steps(robot: &Robot, plan: &MotionPlan, columns: &Columns, shared: &[usi
                 ends.push(sample);
             }
             let out = b.finish();
-            openings[side] = out.grippers.last().map(|g| g[side]).unwrap_or(openings[side]);
-            let pick_segments = pick_segments(step, &ends, &out.samples, shared);
+            for side in (0..2).filter(|&s| hands[s]) {
+                openings[side] = out.grippers.last().map(|g| g[side]).unwrap_or(openings[side]);
+            }
+            // A handover step drives both arms: it overlaps nothing (no pick
+            // of its own; its rest waits for every earlier step, and later
+            // steps for it, as they wait for a busy arm).
+            let pick_segments = if step.handover.is_some() { 0 } else { pick_segments(step, &ends, &out.samples, shared) };
             let pick = pick_segments.checked_sub(1).map(|k| ends[k]).unwrap_or(0);
             let held = held_samples(step, &ends);
             let retreated = step.segments.iter().position(|g| g.kind == super::steps::SegmentKind::Retreat).map(|k| ends[k]).unwrap_or(0);
-            let rest_turns = (pick + 1..out.samples.len()).any(|l| shared.iter().any(|&c| out.samples[l][c] != out.samples[l - 1][c]));
+            let rest_turns = step.handover.is_some() || (pick + 1..out.samples.len()).any(|l| shared.iter().any(|&c| out.samples[l][c] != out.samples[l - 1][c]));
             let waiting = waiting_obstacle(robot, step);
-            TimedStep { openings: out.grippers.iter().map(|g| g[side]).collect(), samples: out.samples, ends, pick, pick_segments, side, owned: owned_columns(robot, columns, step), held, retreated, rest_turns, waiting }
+            TimedStep { openings: out.grippers, samples: out.samples, ends, pick, pick_segments, hands, owned: owned_columns(robot, columns, step), held, retreated, rest_turns, waiting }
         })
         .collect()
 }
@@ -276,11 +284,22 @@ fn waiting_obstacle(robot: &Robot, step: &PlannedStep) -> Option<Obstacle> {
     Some(Obstacle::solid(&carried.name, &carried.solid, &(poses[carried.link] * carried.pose_in_link)))
 }
 
-/// The trajectory columns of a step's arm group (the shared joints too).
+/// The hands (left, right) a step drives: its arm's and its segments' arms'.
+fn hands_of(step: &PlannedStep) -> [bool; 2] {
+    let mut hands = [false; 2];
+    hands[side_of(step)] = true;
+    for seg in &step.segments {
+        hands[side_of_arm(step.arm_of(seg))] = true;
+    }
+    hands
+}
+
+/// The trajectory columns of a step's arm groups (the shared joints too):
+/// its arm's, and in a handover the giver's.
 fn owned_columns(robot: &Robot, columns: &Columns, step: &PlannedStep) -> Vec<usize> {
-    let Some(arm) = robot.arm(&step.arm) else { return Vec::new() };
     let model = &robot.model;
-    (0..columns.indices.len()).filter(|&c| arm.joints.iter().any(|&j| model.joints[j].q_index == Some(columns.indices[c]))).collect()
+    let arms: Vec<&Arm> = robot.arms.iter().filter(|a| a.name == step.arm || step.segments.iter().any(|g| step.arm_of(g) == a.name)).collect();
+    (0..columns.indices.len()).filter(|&c| arms.iter().any(|arm| arm.joints.iter().any(|&j| model.joints[j].q_index == Some(columns.indices[c])))).collect()
 }
 
 /// The states (trajectory columns) and hand openings of placed steps on the
@@ -309,7 +328,9 @@ fn compose(start: &[f64], timed: &[TimedStep], placements: &[Placement], open: [
             for &c in &t.owned {
                 state[c] = t.samples[l][c];
             }
-            hands[t.side] = t.openings[l];
+            for side in (0..2).filter(|&s| t.hands[s]) {
+                hands[side] = t.openings[l][side];
+            }
             w += 1;
         }
         states[g].clone_from(&state);
@@ -374,7 +395,9 @@ impl<'a> OverlapCheck<'a> {
         }
         // The hands' fingers as their openings command.
         let mut hands = openings.get(g).or(openings.last()).copied().unwrap_or([self.fingers[0].1, self.fingers[1].1]);
-        hands[step.side] = step.openings[l];
+        for side in (0..2).filter(|&s| step.hands[s]) {
+            hands[side] = step.openings[l][side];
+        }
         for (side, (joints, stroke)) in self.fingers.iter().enumerate() {
             for &j in joints {
                 q[j] = (0.5 * (stroke - hands[side])).clamp(0.0, 0.5 * stroke);

@@ -78,7 +78,10 @@ impl Default for StepOptions {
 
 /// Kinds of segment (SPEC: transit, approach, grasp, lift, transfer, insert,
 /// release, retreat; and preshape, which opens or closes the hand, where it is,
-/// to the part's width plus a clearance before the transit to it).
+/// to the part's width plus a clearance before the transit to it). A handover
+/// step ([`super::handover`]) adds three: the giver's pass (it carries the
+/// part from the lift to the handover pose), the taker's regrasp (it closes on
+/// the part the giver still holds) and the giver's handoff (it opens).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SegmentKind {
@@ -91,6 +94,9 @@ pub enum SegmentKind {
     Insert,
     Release,
     Retreat,
+    Pass,
+    Regrasp,
+    Handoff,
 }
 
 /// One piece of motion of a step.
@@ -110,6 +116,10 @@ pub struct Segment {
     /// (rad) of the blend at that vertex whose arc was collision-checked (0:
     /// stop there). Empty: stop at every vertex.
     pub blends: Vec<f64>,
+    /// The arm group that moves in this segment (whose hand acts, for a
+    /// gripper segment) when it is not the step's own arm: the giver's
+    /// segments of a handover step. `None`: the step's arm.
+    pub arm: Option<String>,
 }
 
 /// IK statistics of a step.
@@ -158,6 +168,18 @@ pub struct PlannedStep {
     /// The part as attached to the hand from the grasp to the release (for
     /// the parallel schedule's check of the arms against each other).
     pub carried: Option<super::overlap::Carried>,
+    /// When the part is handed over in the air: the arm that picks it (the
+    /// giver), its grasp and where the exchange happens. `arm`, `grasp_id`,
+    /// `flipped` and `tcp_in_part` above are then the taker's, the arm that
+    /// inserts. `None`: one arm picks and inserts.
+    pub handover: Option<super::handover::Handover>,
+}
+
+impl PlannedStep {
+    /// The arm group that moves in `segment` of this step.
+    pub fn arm_of<'a>(&'a self, segment: &'a Segment) -> &'a str {
+        segment.arm.as_deref().unwrap_or(&self.arm)
+    }
 }
 
 /// The motion plan of a whole order.
@@ -301,6 +323,18 @@ fn plan_order(c: &Context, order: &crate::sequence::OrderResult, fallbacks: &mut
                 break;
             }
         }
+        // No arm can both pick and insert the part: one picks it and hands
+        // it over in the air to the other, which inserts it.
+        if planned.is_none() && c.robot.arms.len() == 2 {
+            let all: Vec<usize> = (0..c.grasps[part].grasps.len()).filter(|&g| !c.excluded.contains(&(part, g))).collect();
+            let (pick_grasps, _) = partition_free_at_start(c, part, &ranked_grasps(c, part, &all), &placed, &waiting);
+            let request = super::handover::Request { part, direction: eval.direction, insertion_distance: eval.insertion_distance, placed: &placed, waiting: &waiting, q_now: &q, pick_grasps: &pick_grasps, place_grasps: &free };
+            let (step, failures) = super::handover::plan_handover(c, &request);
+            for (giver, grasp, failure) in failures {
+                fallbacks.push(Fallback::new(names(c.scene, &order.order), Some(k), part_name(), Some(giver).filter(|g| !g.is_empty()), grasp, failure));
+            }
+            planned = step;
+        }
         let Some(step) = planned else {
             return Err(StepFailure::NoCandidate { step: k, part: c.scene.parts[part].name.clone() });
         };
@@ -345,7 +379,8 @@ fn arm_preference<'a>(c: &'a Context, part: usize, previous: Option<&str>) -> Ve
     arms
 }
 
-/// Accessible grasps, best quality first, preferring hands that approach from above.
+/// Accessible grasps (or any of `part`'s grasp ids), best quality first,
+/// preferring hands that approach from above.
 fn ranked_grasps(c: &Context, part: usize, accessible: &[usize]) -> Vec<usize> {
     let set = &c.grasps[part];
     let goal = c.scene.parts[part].goal;

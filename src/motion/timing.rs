@@ -72,19 +72,24 @@ impl Columns {
 
 /// The hand (0 left, 1 right) of a step's arm.
 pub(super) fn side_of(step: &PlannedStep) -> usize {
-    ARM_NAMES.iter().position(|a| *a == step.arm).unwrap_or(0)
+    side_of_arm(&step.arm)
+}
+
+/// The hand (0 left, 1 right) of an arm group.
+pub(super) fn side_of_arm(arm: &str) -> usize {
+    ARM_NAMES.iter().position(|a| *a == arm).unwrap_or(0)
 }
 
 /// Appends one segment of `step` to `b`: a gripper motion, a Cartesian line
 /// under its TCP speed cap, or an OMPL path (blended where checked).
 pub(super) fn time_segment(b: &mut TrajectoryBuilder, robot: &Robot, columns: &Columns, step: &PlannedStep, seg: &Segment) {
     match seg.gripper_opening {
-        Some(opening) => b.gripper(side_of(step), opening, GRIPPER_TIME),
+        Some(opening) => b.gripper(side_of_arm(step.arm_of(seg)), opening, GRIPPER_TIME),
         None => {
             let w: Vec<Vec<f64>> = seg.waypoints.iter().map(|q| columns.pick(q)).collect();
             match line_speed(seg.kind) {
                 Some(speed) => {
-                    let arm = robot.arm(&step.arm);
+                    let arm = robot.arm(step.arm_of(seg));
                     let tcp = |q: &[f64]| arm.map(|a| a.tcp_pose(&robot.model, q, &a.group_values(&robot.model, q)).translation.vector);
                     // The first waypoint is where the previous segment ended.
                     let mut previous = seg.waypoints.first().and_then(|q| tcp(q));

@@ -69,12 +69,44 @@ pub struct StepReport {
     pub configurations: crate::motion::steps::KeyConfigurations,
     pub segments: Vec<SegmentReport>,
     pub ik: IkReport,
+    /// The handover, when the part is passed from one hand to the other in
+    /// the air (`arm`, `grasp_id`, `grasp_flipped` and `tcp_in_part` are
+    /// then the taker's, the arm that inserts).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub handover: Option<HandoverReport>,
+}
+
+/// plan.json `steps[].handover`: which arms, which grasps, where and when.
+#[derive(Debug, Serialize)]
+pub struct HandoverReport {
+    /// The arm that picks the part and hands it over.
+    pub giver: String,
+    /// The arm that takes it and inserts it (the step's `arm`).
+    pub taker: String,
+    pub giver_grasp_id: usize,
+    pub giver_grasp_flipped: bool,
+    /// The giver's TCP in the part frame.
+    pub giver_tcp_in_part: PoseJson,
+    /// The taker's grasp id (the step's `grasp_id`).
+    pub taker_grasp_id: usize,
+    /// The part's world pose while both hands hold it.
+    pub pose: PoseJson,
+    /// Both arm groups' joints at the exchange.
+    pub giver_configuration: Vec<f64>,
+    pub taker_configuration: Vec<f64>,
+    /// From the start of the taker's regrasp to the end of the giver's
+    /// handoff: both hands hold the part, s.
+    pub start_s: f64,
+    pub end_s: f64,
 }
 
 /// One segment.
 #[derive(Debug, Serialize)]
 pub struct SegmentReport {
     pub kind: SegmentKind,
+    /// The arm group that moves in it (whose hand acts): the step's arm, or
+    /// in a handover step the giver's for its segments.
+    pub arm: String,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub planner: Option<&'static str>,
     pub planning_ms: f64,
@@ -166,6 +198,7 @@ pub fn plan_report(scene: &Scene, robot: &Robot, sequence: super::sequence::Sequ
                     .zip(&spans[k])
                     .map(|(seg, span)| SegmentReport {
                         kind: seg.kind,
+                        arm: s.arm_of(seg).to_string(),
                         planner: seg.planner.map(|p| p.name()),
                         planning_ms: seg.planning_ms,
                         waypoints: seg.waypoints.len(),
@@ -178,6 +211,22 @@ pub fn plan_report(scene: &Scene, robot: &Robot, sequence: super::sequence::Sequ
                     max_position_error_mm: round9(s.ik.max_position_error * 1e3),
                     max_orientation_error_deg: round9(s.ik.max_orientation_error.to_degrees()),
                 },
+                handover: s.handover.as_ref().map(|h| {
+                    let span = |kind: SegmentKind| s.segments.iter().zip(&spans[k]).find(|(g, _)| g.kind == kind).map(|(_, span)| *span).unwrap_or_default();
+                    HandoverReport {
+                        giver: h.giver.clone(),
+                        taker: s.arm.clone(),
+                        giver_grasp_id: h.giver_grasp_id,
+                        giver_grasp_flipped: h.giver_flipped,
+                        giver_tcp_in_part: PoseJson::from(&h.giver_tcp_in_part),
+                        taker_grasp_id: s.grasp_id,
+                        pose: PoseJson::from(&h.pose),
+                        giver_configuration: h.giver_configuration.iter().map(|v| round9(*v)).collect(),
+                        taker_configuration: h.taker_configuration.iter().map(|v| round9(*v)).collect(),
+                        start_s: round9(span(SegmentKind::Regrasp).0),
+                        end_s: round9(span(SegmentKind::Handoff).1),
+                    }
+                }),
             }
         })
         .collect::<Vec<StepReport>>();

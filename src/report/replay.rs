@@ -191,6 +191,10 @@ fn read_steps(plan_path: &Path, doc: &Value, scene: &Scene, robot: &Robot) -> Re
         }
         retreated = Some(timing.retreat.1);
         ends.push((timing.arm.clone(), end));
+        // A handover's giver is busy for the step too.
+        if let Some(h) = &timing.handover {
+            ends.push((h.arm.clone(), end));
+        }
         timings.push(timing);
     }
     Ok(timings)
@@ -199,9 +203,10 @@ fn read_steps(plan_path: &Path, doc: &Value, scene: &Scene, robot: &Robot) -> Re
 /// A field of step `k` and the reason it is wrong.
 type StepError = (String, String);
 
-/// One segment's kind (when it is a string) and its start and end, s.
+/// One segment's kind (when it is a string), its arm (when given) and its start and end, s.
 struct Span<'a> {
     kind: Option<&'a str>,
+    arm: Option<&'a str>,
     start: f64,
     end: f64,
 }
@@ -215,10 +220,27 @@ fn read_step(s: &Value, k: usize, scene: &Scene, robot: &Robot) -> std::result::
     let arm = s.get("arm").and_then(Value::as_str).filter(|a| robot.arm(a).is_some()).ok_or_else(|| (field("arm"), "missing or not an arm of the robot".to_string()))?;
     let segments = s.get("segments").and_then(Value::as_array).ok_or_else(|| (field("segments"), "missing".to_string()))?;
     let spans = segment_spans(segments, k)?;
-    let span = |kind: &str, last: bool| {
-        let mut found = spans.iter().filter(|g| g.kind == Some(kind));
+    // A segment without an arm is the step's arm's (plans before handovers).
+    let span_of = |of: &str, kinds: &[&str], last: bool| {
+        let mut found = spans.iter().filter(|g| g.kind.is_some_and(|kind| kinds.contains(&kind)) && g.arm.unwrap_or(arm) == of);
         let g = if last { found.last() } else { found.next() };
-        g.map(|g| (g.start, g.end)).ok_or_else(|| (field("segments"), format!("no {kind} segment")))
+        g.map(|g| (g.start, g.end)).ok_or_else(|| (field("segments"), format!("no {} segment of the {of} arm", kinds.join(" or "))))
+    };
+    let span = |kind: &str, last: bool| span_of(arm, &[kind], last);
+    if let Some((j, g)) = spans.iter().enumerate().find(|(_, g)| g.arm.is_some_and(|a| robot.arm(a).is_none())) {
+        return Err((format!("steps[{k}].segments[{j}].arm"), format!("\"{}\" is not an arm of the robot", g.arm.unwrap_or_default())));
+    }
+    let handover = match s.get("handover") {
+        None => None,
+        Some(h) => {
+            let giver = h.get("giver").and_then(Value::as_str).filter(|g| robot.arm(g).is_some() && *g != arm).ok_or_else(|| (field("handover.giver"), "missing, not an arm of the robot, or the step's own arm".to_string()))?;
+            Some(crate::sim::execute::GiverTiming {
+                arm: giver.to_string(),
+                held: (span_of(giver, &["grasp"], false)?.0, span_of(giver, &["handoff"], false)?.0),
+                pass: span_of(giver, &["pass"], false)?,
+                retreat: span_of(giver, &["retreat"], false)?,
+            })
+        }
     };
     let transfer = span("transfer", false)?;
     let timing = StepTiming {
@@ -227,11 +249,13 @@ fn read_step(s: &Value, k: usize, scene: &Scene, robot: &Robot) -> std::result::
         transfer,
         // A step without an insertion segment has none: nothing is corrected or compliant.
         insert: span("insert", false).unwrap_or((transfer.1, transfer.1)),
-        held: (span("grasp", false)?.0, span("release", false)?.0),
+        held: (span_of(arm, &["grasp", "regrasp"], false)?.0, span("release", false)?.0),
         retreat: span("retreat", false)?,
         settled: span("transit", true)?.1,
+        handover,
     };
     check_phases(&timing).map_err(|reason| (field("segments"), reason))?;
+    check_handover(&timing).map_err(|reason| (field("handover"), reason))?;
     // Not empty: segment_spans found at least the transfer.
     let bounds = (spans[0].start, spans[spans.len() - 1].end);
     Ok((timing, bounds))
@@ -253,7 +277,7 @@ fn segment_spans(segments: &[Value], k: usize) -> std::result::Result<Vec<Span<'
         if let Some(before) = spans.last().filter(|b| start < b.end - TIME_TOLERANCE) {
             return Err((field, format!("{label} starts at {start} s, before the segment before it ends ({} s): segments must be in time order", before.end)));
         }
-        spans.push(Span { kind, start, end });
+        spans.push(Span { kind, arm: g.get("arm").and_then(Value::as_str), start, end });
     }
     Ok(spans)
 }
@@ -272,6 +296,26 @@ fn check_phases(t: &StepTiming) -> std::result::Result<(), String> {
     let sample = |time: f64| (time * SAMPLE_RATE).round();
     if sample(t.transfer.1) <= sample(t.transfer.0) {
         return Err(format!("the transfer has no length ({:.3}..{:.3} s, not one sample at {SAMPLE_RATE} Hz): the part would be placed without being carried", t.transfer.0, t.transfer.1));
+    }
+    Ok(())
+}
+
+/// A handover's phases in order: the giver grasps, passes the part to the
+/// handover pose (for at least one sample), the taker closes on it before
+/// the giver opens, the giver retreats, and only then does the taker carry
+/// the part off.
+fn check_handover(t: &StepTiming) -> std::result::Result<(), String> {
+    let Some(h) = &t.handover else { return Ok(()) };
+    let order = [h.held.0, h.pass.0, h.pass.1, t.held.0, h.held.1, h.retreat.0, h.retreat.1, t.transfer.0];
+    if order.windows(2).any(|w| w[0] > w[1] + TIME_TOLERANCE) {
+        return Err(format!(
+            "handover phase times must increase: giver grasp {:.3} s, pass {:.3}..{:.3} s, taker regrasp {:.3} s, handoff {:.3} s, giver retreat {:.3}..{:.3} s, transfer {:.3} s",
+            order[0], order[1], order[2], order[3], order[4], order[5], order[6], order[7]
+        ));
+    }
+    let sample = |time: f64| (time * SAMPLE_RATE).round();
+    if sample(h.pass.1) <= sample(h.pass.0) {
+        return Err(format!("the pass has no length ({:.3}..{:.3} s): the part would reach the handover pose without being carried", h.pass.0, h.pass.1));
     }
     Ok(())
 }

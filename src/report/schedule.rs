@@ -20,7 +20,10 @@ pub struct Schedule {
     pub mode: &'static str,
 }
 
-/// What one arm does, in time order; between its segments it waits.
+/// What one arm does, in time order; between its segments it waits. A
+/// handover step has segments on both arms' timelines (the giver's pick,
+/// pass, handoff, retreat and way home; the taker's approach, regrasp,
+/// transfer and insertion).
 #[derive(Debug, Clone, Serialize)]
 pub struct ArmTimeline {
     pub arm: String,
@@ -49,8 +52,7 @@ pub fn schedule(steps: &[StepReport], arms: &[String], duration_s: f64, mode: &'
             let mut segments: Vec<TimedSegment> = steps
                 .iter()
                 .enumerate()
-                .filter(|(_, s)| &s.arm == arm)
-                .flat_map(|(k, s)| s.segments.iter().map(move |g| TimedSegment { step: k, part: s.part.clone(), kind: g.kind, start_s: g.start_s, end_s: g.end_s }))
+                .flat_map(|(k, s)| s.segments.iter().filter(move |g| &g.arm == arm).map(move |g| TimedSegment { step: k, part: s.part.clone(), kind: g.kind, start_s: g.start_s, end_s: g.end_s }))
                 .collect();
             segments.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
             let busy_s = crate::math::round9(segments.iter().map(|g| g.end_s - g.start_s).sum());
@@ -67,18 +69,20 @@ fn colour(kind: SegmentKind) -> &'static str {
         SegmentKind::Preshape | SegmentKind::Grasp | SegmentKind::Release => "#333333",
         SegmentKind::Transit => "#a6cee3",
         SegmentKind::Approach | SegmentKind::Retreat => "#1f78b4",
-        SegmentKind::Lift | SegmentKind::Transfer => "#33a02c",
+        SegmentKind::Lift | SegmentKind::Transfer | SegmentKind::Pass => "#33a02c",
         SegmentKind::Insert => "#e31a1c",
+        SegmentKind::Regrasp | SegmentKind::Handoff => "#ff7f00",
     }
 }
 
 /// The legend: one entry per colour.
-const LEGEND: [(SegmentKind, &str); 5] = [
+const LEGEND: [(SegmentKind, &str); 6] = [
     (SegmentKind::Transit, "transit"),
     (SegmentKind::Approach, "approach / retreat"),
-    (SegmentKind::Lift, "lift / transfer (part in hand)"),
+    (SegmentKind::Lift, "lift / transfer / pass (part in hand)"),
     (SegmentKind::Insert, "insert"),
     (SegmentKind::Grasp, "gripper: preshape, grasp, release"),
+    (SegmentKind::Regrasp, "handover: regrasp, handoff"),
 ];
 
 /// The Gantt chart: one row per arm, a bar per segment coloured by kind,

@@ -9,7 +9,7 @@
 use super::insertion::{corrected_end, joint_targets, Insertion, InsertionReport, Observation, PlannedLine, Reference, Spans};
 use super::mjcf::{actuated_joints, part_body, write_mjcf, ARM_KP, ARM_KV, ASLEEP_MASKS};
 use super::robot_contacts::RobotContactWatch;
-use super::schedule::{Marks, Moment, Schedule};
+use super::schedule::{GiverMarks, Marks, Moment, Schedule};
 use super::seated::{contact_state, seat_tolerance, MissingContact};
 use super::Simulation;
 use crate::error::Result;
@@ -69,12 +69,26 @@ pub struct StepVerdict {
     pub missing_contacts: Vec<MissingContact>,
     /// The largest gap among the part's contacts, mm.
     pub largest_contact_gap_mm: f64,
+    /// In a handover step: the giver and the part's slip in its hand over
+    /// the pass to the handover pose (`slip_mm` above is the taker's, over
+    /// its transfer; `held` needs both under 5 mm).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub handover: Option<HandoverVerdict>,
     /// Failures of this step found later, before an insertion: the part
     /// found more than 2 mm or 2 degrees off its goal before a part that
     /// mates with it was inserted, or (for this step) the part more than that
     /// off its planned grasp before its own insertion.
     pub correction_failures: Vec<String>,
     pub success: bool,
+}
+
+/// plan.json `simulation.steps[].handover`.
+#[derive(Debug, Clone, Serialize)]
+pub struct HandoverVerdict {
+    /// The giver's arm group.
+    pub giver: String,
+    /// The part's slip in the giver's hand over its pass, mm.
+    pub giver_slip_mm: f64,
 }
 
 /// plan.json's `simulation` section.
@@ -121,6 +135,31 @@ pub struct StepTiming {
     pub retreat: (f64, f64),
     /// End of the step (the arm is back home).
     pub settled: f64,
+    /// In a handover step, the giver's phases (`arm` above is the taker,
+    /// `held` and `transfer` its own: from its regrasp at the handover pose).
+    pub handover: Option<GiverTiming>,
+}
+
+/// The giver's phases of a handover step, in trajectory time (s).
+#[derive(Debug, Clone)]
+pub struct GiverTiming {
+    /// The giver's arm group name.
+    pub arm: String,
+    /// From the start of its grasp at the pick to the start of its handoff
+    /// (it opens once the taker has closed): its hand squeezes.
+    pub held: (f64, f64),
+    /// Its pass, from the lift to the handover pose: its slip is measured.
+    pub pass: (f64, f64),
+    /// Its retreat after the handoff: start and end (its fingers may touch
+    /// the part until then).
+    pub retreat: (f64, f64),
+}
+
+impl StepTiming {
+    /// When the step's part is first grasped: the giver's grasp in a handover.
+    pub fn first_hold(&self) -> f64 {
+        self.handover.as_ref().map_or(self.held.0, |h| h.held.0.min(self.held.0))
+    }
 }
 
 /// The timings of a motion plan's steps from its segment spans.
@@ -129,18 +168,27 @@ pub fn step_timings(plan: &MotionPlan, spans: &[Vec<(f64, f64)>]) -> Vec<StepTim
         .iter()
         .zip(spans)
         .map(|(s, sp)| {
-            let find = |kind: SegmentKind, last: bool| {
-                let mut it = s.segments.iter().zip(sp).filter(|(seg, _)| seg.kind == kind).map(|(_, span)| *span);
+            // Segments of `arm` (in a handover the giver's and the taker's are apart).
+            let find_of = |arm: &str, kinds: &[SegmentKind], last: bool| {
+                let mut it = s.segments.iter().zip(sp).filter(|(seg, _)| kinds.contains(&seg.kind) && s.arm_of(seg) == arm).map(|(_, span)| *span);
                 if last { it.last() } else { it.next() }.unwrap_or((0.0, 0.0))
             };
+            let find = |kind: SegmentKind, last: bool| find_of(&s.arm, &[kind], last);
+            let handover = s.handover.as_ref().map(|h| GiverTiming {
+                arm: h.giver.clone(),
+                held: (find_of(&h.giver, &[SegmentKind::Grasp], false).0, find_of(&h.giver, &[SegmentKind::Handoff], false).0),
+                pass: find_of(&h.giver, &[SegmentKind::Pass], false),
+                retreat: find_of(&h.giver, &[SegmentKind::Retreat], false),
+            });
             StepTiming {
                 part: s.part,
                 arm: s.arm.clone(),
                 transfer: find(SegmentKind::Transfer, false),
                 insert: find(SegmentKind::Insert, false),
-                held: (find(SegmentKind::Grasp, false).0, find(SegmentKind::Release, false).0),
+                held: (find_of(&s.arm, &[SegmentKind::Grasp, SegmentKind::Regrasp], false).0, find(SegmentKind::Release, false).0),
                 retreat: find(SegmentKind::Retreat, false),
                 settled: find(SegmentKind::Transit, true).1,
+                handover,
             }
         })
         .collect()
@@ -253,6 +301,9 @@ struct Execution<'a> {
     finger_bodies: std::collections::HashMap<String, Vec<String>>,
     grip_start: Option<Pose>,
     slips: Vec<f64>,
+    /// The giver's grip at the start of a handover's pass, and per step its slip over it, m.
+    pass_grip: Option<Pose>,
+    giver_slips: Vec<f64>,
     transfer_contacts: Vec<std::collections::BTreeSet<String>>,
     robot_contacts: RobotContactWatch,
     at_release: Vec<Option<Pose>>,
@@ -314,7 +365,13 @@ impl<'a> Execution<'a> {
             .iter()
             .map(|t| Marks {
                 side: SIDES.iter().position(|side| *side == t.arm),
-                wake: index_of((t.held.0 - WAKE_LEAD).max(0.0)),
+                wake: index_of((t.first_hold() - WAKE_LEAD).max(0.0)),
+                giver: t.handover.as_ref().map(|h| GiverMarks {
+                    side: SIDES.iter().position(|side| *side == h.arm),
+                    held: (index_of(h.held.0), index_of(h.held.1)),
+                    pass: (index_of(h.pass.0), index_of(h.pass.1)),
+                    retreat_end: index_of(h.retreat.1),
+                }),
                 transfer: (index_of(t.transfer.0), index_of(t.transfer.1)),
                 insert: (index_of(t.insert.0), index_of(t.insert.1)),
                 retreat: (index_of(t.retreat.0), index_of(t.retreat.1)),
@@ -329,7 +386,7 @@ impl<'a> Execution<'a> {
             .iter()
             .map(|(side, joints)| (side.clone(), robot.model.joints.iter().filter(|j| joints.contains(&j.name)).map(|j| robot.model.links[j.child].name.clone()).collect()))
             .collect();
-        let overlapping = timings.windows(2).any(|w| w[1].held.0 < w[0].settled);
+        let overlapping = timings.windows(2).any(|w| w[1].first_hold() < w[0].settled);
         let correcting: Vec<crate::robot::Arm> = robot.arms.iter().map(|a| overlapping.then(|| crate::motion::overlap::locked_arm(robot, a)).flatten().unwrap_or_else(|| a.clone())).collect();
         let arm_ctrl = correcting.iter().map(|a| a.joints.iter().map(|&j| arm.iter().position(|n| *n == robot.model.joints[j].name)).collect()).collect();
         let finger_sides = fingers.iter().map(|f| SIDES.iter().position(|side| robot.grippers.get(*side).is_some_and(|js| js.contains(f))).unwrap_or(0)).collect();
@@ -352,6 +409,8 @@ impl<'a> Execution<'a> {
             finger_bodies,
             grip_start: None,
             slips: vec![0.0; timings.len()],
+            pass_grip: None,
+            giver_slips: vec![0.0; timings.len()],
             transfer_contacts: vec![Default::default(); timings.len()],
             robot_contacts,
             at_release: vec![None; timings.len()],
@@ -513,12 +572,16 @@ impl<'a> Execution<'a> {
     fn hold(&mut self, now: std::ops::Range<usize>) {
         for k in now {
             let e = self.schedule.event(k);
-            if let Some(side) = self.marks[e.step].side {
-                match e.moment {
-                    Moment::HoldStarts => self.holding[side] += 1,
-                    Moment::HoldEnds => self.holding[side] = self.holding[side].saturating_sub(1),
-                    _ => {}
-                }
+            let m = &self.marks[e.step];
+            let (side, starts) = match e.moment {
+                Moment::HoldStarts => (m.side, true),
+                Moment::HoldEnds => (m.side, false),
+                Moment::GiverHoldStarts => (m.giver.and_then(|g| g.side), true),
+                Moment::GiverHoldEnds => (m.giver.and_then(|g| g.side), false),
+                _ => (None, false),
+            };
+            if let Some(side) = side {
+                self.holding[side] = if starts { self.holding[side] + 1 } else { self.holding[side].saturating_sub(1) };
             }
         }
     }
@@ -537,7 +600,14 @@ impl<'a> Execution<'a> {
             let e = self.schedule.event(k);
             let s = e.step;
             match e.moment {
-                Moment::Wakes | Moment::HoldStarts | Moment::HoldEnds | Moment::InsertStarts => {}
+                Moment::Wakes | Moment::HoldStarts | Moment::HoldEnds | Moment::GiverHoldStarts | Moment::GiverHoldEnds | Moment::InsertStarts => {}
+                Moment::PassStarts => self.pass_grip = Some(self.grip_of(s, true)?),
+                Moment::PassEnds => {
+                    let relative = self.grip_of(s, true)?;
+                    if let Some(start) = self.pass_grip.take() {
+                        self.giver_slips[s] = pose_error(&start, &relative).0;
+                    }
+                }
                 Moment::TransferStarts => {
                     self.grip_start = Some(self.grip(s)?);
                     if self.marks[s].transfer.1 > i + 1 {
@@ -577,8 +647,14 @@ impl<'a> Execution<'a> {
 
     /// Step `s`'s part in its arm's TCP frame.
     fn grip(&self, s: usize) -> Result<Pose> {
+        self.grip_of(s, false)
+    }
+
+    /// Step `s`'s part in the TCP frame of its arm, or (`giver`) of its handover's giver.
+    fn grip_of(&self, s: usize, giver: bool) -> Result<Pose> {
         let step = &self.timings[s];
-        Ok(self.sim.body_pose(&self.tcp_body(&step.arm))?.inverse() * self.sim.body_pose(&part_body(&self.scene.parts[step.part].name))?)
+        let arm = step.handover.as_ref().filter(|_| giver).map_or(&step.arm, |h| &h.arm);
+        Ok(self.sim.body_pose(&self.tcp_body(arm))?.inverse() * self.sim.body_pose(&part_body(&self.scene.parts[step.part].name))?)
     }
 
     /// The verdict on step `s`, now that it has ended.
@@ -595,7 +671,7 @@ impl<'a> Execution<'a> {
                 disturbed.push(e.name.clone());
             }
         }
-        let held = self.slips[s] < 0.005;
+        let held = self.slips[s] < 0.005 && self.giver_slips[s] < 0.005;
         // Staying put, or settling into the seat (a part released a hair
         // short drops onto its floor): nearer the goal at the end than at the
         // release. A part that tips or slides away does neither.
@@ -620,6 +696,7 @@ impl<'a> Execution<'a> {
             disturbed,
             transfer_contacts: self.transfer_contacts[s].iter().cloned().collect(),
             robot_contacts: self.robot_contacts.of_step(s),
+            handover: self.timings[s].handover.as_ref().map(|h| HandoverVerdict { giver: h.arm.clone(), giver_slip_mm: crate::math::round9(self.giver_slips[s] * 1e3) }),
             insertion,
             contacts_ok,
             missing_contacts: contacts.missing,

@@ -47,7 +47,11 @@ impl RobotContactWatch {
         let (joint_names, joint_slots) = simulated.iter().filter_map(|name| model.movable.iter().position(|&j| &model.joints[j].name == name).map(|i| (name.clone(), i))).unzip();
         let links = model.links.iter().enumerate().map(|(k, l)| (l.name.clone(), k)).collect();
         let fingers = robot.grippers.iter().map(|(side, names)| (side.clone(), model.joints.iter().filter(|j| names.contains(&j.name)).map(|j| j.child).collect())).collect();
-        let holds = timings.iter().zip(marks).map(|(t, m)| (t.part, t.arm.clone(), (m.held.0, m.retreat.1))).collect();
+        // A handover's part may touch both hands: the giver's from its grasp
+        // to the end of its retreat after the handoff, the taker's from its
+        // regrasp to the end of its own retreat.
+        let mut holds: Vec<(usize, String, (usize, usize))> = timings.iter().zip(marks).map(|(t, m)| (t.part, t.arm.clone(), (m.held.0, m.retreat.1))).collect();
+        holds.extend(timings.iter().zip(marks).filter_map(|(t, m)| Some((t.part, t.handover.as_ref()?.arm.clone(), m.giver.map(|g| (g.held.0, g.retreat_end))?))));
         RobotContactWatch {
             joint_names,
             joint_slots,
@@ -106,8 +110,8 @@ mod tests {
 
     /// One step of part 0 by the left arm, over samples 0 to 100.
     fn one_step() -> (Vec<StepTiming>, Vec<Marks>) {
-        let timing = StepTiming { part: 0, arm: "left".into(), transfer: (0.2, 0.4), insert: (0.4, 0.5), held: (0.1, 0.6), retreat: (0.6, 0.7), settled: 1.0 };
-        let marks = Marks { side: Some(0), wake: 0, transfer: (20, 40), insert: (40, 50), retreat: (60, 70), held: (10, 60), settled: 100 };
+        let timing = StepTiming { part: 0, arm: "left".into(), transfer: (0.2, 0.4), insert: (0.4, 0.5), held: (0.1, 0.6), retreat: (0.6, 0.7), settled: 1.0, handover: None };
+        let marks = Marks { side: Some(0), wake: 0, transfer: (20, 40), insert: (40, 50), retreat: (60, 70), held: (10, 60), settled: 100, giver: None };
         (vec![timing], vec![marks])
     }
 

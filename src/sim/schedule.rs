@@ -22,6 +22,21 @@ pub struct Marks {
     pub held: (usize, usize),
     /// The end of the step.
     pub settled: usize,
+    /// In a handover step, the giver's moments.
+    pub giver: Option<GiverMarks>,
+}
+
+/// Sample indices of the giver's moments in a handover step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GiverMarks {
+    /// The giver's hand (0 left, 1 right).
+    pub side: Option<usize>,
+    /// From its grasp at the pick to its handoff: its hand squeezes (end excluded).
+    pub held: (usize, usize),
+    /// Its pass to the handover pose: start and end (its slip is measured over it).
+    pub pass: (usize, usize),
+    /// The end of its retreat after the handoff.
+    pub retreat_end: usize,
 }
 
 /// What happens to a step at a sample. A step's moments at the same sample
@@ -34,6 +49,14 @@ pub enum Moment {
     HoldStarts,
     /// Its hand stops squeezing (from this sample on).
     HoldEnds,
+    /// A handover's giver starts squeezing (from this sample on).
+    GiverHoldStarts,
+    /// The giver stops squeezing (from this sample on): the handoff.
+    GiverHoldEnds,
+    /// The giver's pass to the handover pose starts: its grip is measured.
+    PassStarts,
+    /// The pass ends: the giver's slip is measured.
+    PassEnds,
     /// The transfer starts: the grip is measured.
     TransferStarts,
     /// The transfer ends (a sample after it started): the slip is measured.
@@ -77,6 +100,14 @@ impl Schedule {
             if m.side.is_some() && m.held.0 < m.held.1 {
                 add(m.held.0, Moment::HoldStarts);
                 add(m.held.1, Moment::HoldEnds);
+            }
+            if let Some(g) = m.giver.filter(|g| g.side.is_some() && g.held.0 < g.held.1) {
+                add(g.held.0, Moment::GiverHoldStarts);
+                add(g.held.1, Moment::GiverHoldEnds);
+                if g.pass.1 > g.pass.0 {
+                    add(g.pass.0, Moment::PassStarts);
+                    add(g.pass.1, Moment::PassEnds);
+                }
             }
             add(m.transfer.0, Moment::TransferStarts);
             // A transfer within one sample has no end to measure a slip at.
