@@ -35,3 +35,4 @@ mod real_geometry;
 mod bench_log;
 mod native_errors;
 mod fixed_parts;
+mod handover;

@@ -9,7 +9,7 @@ pub mod handover;
 pub mod joint_planner;
 pub mod overlap;
 pub mod planner;
-pub(crate) mod reach;
+pub mod reach;
 pub mod steps;
 pub mod timing;
 pub mod totg;

@@ -98,6 +98,9 @@ struct TimedStep {
     /// The hands (left, right) the step drives: its arm's, and in a
     /// handover both.
     hands: [bool; 2],
+    /// Per hand, the local sample at which its arm's last segment of the
+    /// step ends (a handover's giver is free before the step ends).
+    hand_ends: [usize; 2],
     /// The trajectory columns of the step's arm group.
     owned: Vec<usize>,
     /// The local samples from the grasp's start to the release's end.
@@ -140,7 +143,7 @@ pub fn build_parallel(robot: &Robot, plan: &MotionPlan) -> (Trajectory, Vec<Vec<
     let mut placements: Vec<Placement> = Vec::new();
     let start = columns.pick(&plan.start);
     for (s, step) in timed.iter().enumerate() {
-        let arm_free = placements.iter().zip(&timed).filter(|(_, t)| t.hands.iter().zip(step.hands).any(|(a, b)| *a && b)).map(|(p, t)| end_of(p, t)).max().unwrap_or(0);
+        let arm_free = placements.iter().zip(&timed).flat_map(|(p, t)| (0..2).filter(|&h| t.hands[h] && step.hands[h]).map(move |h| p.global(t.hand_ends[h], t.pick))).max().unwrap_or(0);
         let all_end = placements.iter().zip(&timed).map(|(p, t)| end_of(p, t)).max().unwrap_or(0);
         // The waist must stay put while the pick runs: after every earlier
         // segment that moves it.
@@ -238,16 +241,22 @@ fn time_steps(robot: &Robot, plan: &MotionPlan, columns: &Columns, shared: &[usi
             for side in (0..2).filter(|&s| hands[s]) {
                 openings[side] = out.grippers.last().map(|g| g[side]).unwrap_or(openings[side]);
             }
-            // A handover step drives both arms: it overlaps nothing (no pick
-            // of its own; its rest waits for every earlier step, and later
-            // steps for it, as they wait for a busy arm).
+            // A handover step drives both arms: it overlaps no earlier step
+            // (no pick of its own; its rest waits for every earlier step);
+            // a later step's pick waits for its arm to be home (the giver's
+            // before the step ends), its rest for the taker's retreat.
             let pick_segments = if step.handover.is_some() { 0 } else { pick_segments(step, &ends, &out.samples, shared) };
             let pick = pick_segments.checked_sub(1).map(|k| ends[k]).unwrap_or(0);
             let held = held_samples(step, &ends);
-            let retreated = step.segments.iter().position(|g| g.kind == super::steps::SegmentKind::Retreat).map(|k| ends[k]).unwrap_or(0);
+            // The step's own arm's retreat from the part it placed (a handover's giver retreats earlier).
+            let retreated = step.segments.iter().rposition(|g| g.kind == super::steps::SegmentKind::Retreat).map(|k| ends[k]).unwrap_or(0);
+            let mut hand_ends = [0; 2];
+            for (seg, &end) in step.segments.iter().zip(&ends) {
+                hand_ends[side_of_arm(step.arm_of(seg))] = end;
+            }
             let rest_turns = step.handover.is_some() || (pick + 1..out.samples.len()).any(|l| shared.iter().any(|&c| out.samples[l][c] != out.samples[l - 1][c]));
             let waiting = waiting_obstacle(robot, step);
-            TimedStep { openings: out.grippers, samples: out.samples, ends, pick, pick_segments, hands, owned: owned_columns(robot, columns, step), held, retreated, rest_turns, waiting }
+            TimedStep { openings: out.grippers, samples: out.samples, ends, pick, pick_segments, hands, hand_ends, owned: owned_columns(robot, columns, step), held, retreated, rest_turns, waiting }
         })
         .collect()
 }

@@ -1,7 +1,8 @@
 //! Robot-aware graspability (`--graspability reachable`): which grasps an arm
-//! can take both where the part waits and where it is placed.
+//! can take where the part waits and where it is placed, and which a
+//! handover would use when no arm can do both.
 
-use crate::grasp::GraspSet;
+use crate::grasp::{grasp_collision, GraspSet, Obstacles};
 use crate::math::{Pose, Rotation, Vec3};
 use crate::robot::ik::{self, IkOptions};
 use crate::robot::Robot;
@@ -9,36 +10,92 @@ use crate::scene::Scene;
 use rayon::prelude::*;
 use std::sync::Arc;
 
-/// Per part and grasp id: true when some arm has IK solutions (the grasp as
-/// planned or turned 180 degrees about its approach axis, which a parallel-jaw
-/// hand cannot tell apart) at the pick pose and at the place pose.
-pub fn reachable_grasps(scene: &Scene, robot: &Robot, grasps: &[Arc<GraspSet>], seed: u64) -> Vec<Vec<bool>> {
+/// Where the arms reach one grasp of one part: per arm (robot order),
+/// whether the hand is free of the table and the arm has an IK solution
+/// (the grasp as planned or turned 180 degrees about its approach axis,
+/// which a parallel-jaw hand cannot tell apart) at the pick pose (the part
+/// at its start) and at the place pose (the part at its goal).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct GraspReach {
+    pub pick: Vec<bool>,
+    pub place: Vec<bool>,
+}
+
+impl GraspReach {
+    /// Whether one arm reaches the grasp both at the pick and at the place.
+    pub fn one_arm(&self) -> bool {
+        self.pick.iter().zip(&self.place).any(|(a, b)| *a && *b)
+    }
+}
+
+/// Per part and grasp id, where the arms reach it ([`GraspReach`]); a fixed
+/// part's grasps are reached by none (it is never grasped).
+pub fn grasp_reach(scene: &Scene, robot: &Robot, grasps: &[Arc<GraspSet>], seed: u64) -> Vec<Vec<GraspReach>> {
     let base_inv = scene.robot.base.inverse();
     let opt = IkOptions { restarts: 6, seed, ..IkOptions::default() };
     let flip = Pose::from_parts(Default::default(), Rotation::from_axis_angle(&Vec3::z_axis(), std::f64::consts::PI));
+    let none = || GraspReach { pick: vec![false; robot.arms.len()], place: vec![false; robot.arms.len()] };
+    let table = Obstacles::new(Some(scene.table.height), &[]);
     scene
         .parts
         .iter()
         .zip(grasps)
         .map(|(part, set)| {
-            // A fixed part is never grasped.
             if part.fixed {
-                return vec![false; set.grasps.len()];
+                return vec![none(); set.grasps.len()];
             }
             set.grasps
                 .par_iter()
-                .map(|g| {
-                    robot.arms.iter().any(|arm| {
+                .zip(&set.hands)
+                .map(|(g, hand)| {
+                    let reaches = |arm: &crate::robot::Arm, at: &Pose| {
                         let reference = arm.group_values(&robot.model, &robot.home);
-                        [g.tcp, g.tcp * flip].iter().any(|tcp| {
-                            let pick = base_inv * (part.start * tcp);
-                            let place = base_inv * (part.goal * tcp);
-                            ik::solve(&robot.model, arm, &pick, &robot.home, &reference, &opt).is_ok()
-                                && ik::solve(&robot.model, arm, &place, &robot.home, &reference, &opt).is_ok()
-                        })
-                    })
+                        grasp_collision(g, hand, at, &table).is_none() && [g.tcp, g.tcp * flip].iter().any(|tcp| ik::solve(&robot.model, arm, &(base_inv * (at * tcp)), &robot.home, &reference, &opt).is_ok())
+                    };
+                    GraspReach { pick: robot.arms.iter().map(|a| reaches(a, &part.start)).collect(), place: robot.arms.iter().map(|a| reaches(a, &part.goal)).collect() }
                 })
                 .collect()
         })
         .collect()
+}
+
+/// Per part and grasp id: whether the grasp is usable. A grasp some arm
+/// reaches both at the pick and at the place is; when no grasp of a part is
+/// (no arm can carry it alone), the part is handed over ([`super::handover`])
+/// and the grasps usable at its step are those the inserting arm (the
+/// taker) reaches at the place while the other arm (the giver) reaches some
+/// grasp at the pick. Whether a giver's and a taker's grasp can hold the
+/// part at once is decided by the step planner.
+pub fn reachable_grasps(scene: &Scene, robot: &Robot, grasps: &[Arc<GraspSet>], seed: u64) -> Vec<Vec<bool>> {
+    grasp_reach(scene, robot, grasps, seed).iter().map(|part| usable(part)).collect()
+}
+
+/// [`reachable_grasps`] of one part from its grasps' reach.
+fn usable(part: &[GraspReach]) -> Vec<bool> {
+    if part.iter().any(GraspReach::one_arm) {
+        return part.iter().map(GraspReach::one_arm).collect();
+    }
+    let arms = part.first().map_or(0, |g| g.pick.len());
+    // Arm `a` can pick the part with some grasp.
+    let picks: Vec<bool> = (0..arms).map(|a| part.iter().any(|g| g.pick[a])).collect();
+    part.iter().map(|g| (0..arms).any(|taker| g.place[taker] && (0..arms).any(|giver| giver != taker && picks[giver]))).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{usable, GraspReach};
+
+    fn reach(pick: [bool; 2], place: [bool; 2]) -> GraspReach {
+        GraspReach { pick: pick.to_vec(), place: place.to_vec() }
+    }
+
+    #[test]
+    fn a_grasp_one_arm_carries_is_usable_and_a_handover_counts_the_takers_grasps() {
+        // One arm carries grasp 0: only such grasps count.
+        assert_eq!(usable(&[reach([true, false], [true, false]), reach([false, true], [true, false])]), vec![true, false]);
+        // No arm carries any: the left arm picks grasp 0, the right places grasp 1 (a handover).
+        assert_eq!(usable(&[reach([true, false], [false, false]), reach([false, false], [false, true])]), vec![false, true]);
+        // The same arm at both ends with different grasps is no handover, and nothing is usable.
+        assert_eq!(usable(&[reach([true, false], [false, false]), reach([false, false], [true, false])]), vec![false, false]);
+    }
 }

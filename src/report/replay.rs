@@ -191,9 +191,9 @@ fn read_steps(plan_path: &Path, doc: &Value, scene: &Scene, robot: &Robot) -> Re
         }
         retreated = Some(timing.retreat.1);
         ends.push((timing.arm.clone(), end));
-        // A handover's giver is busy for the step too.
+        // A handover's giver is busy until its way home ends.
         if let Some(h) = &timing.handover {
-            ends.push((h.arm.clone(), end));
+            ends.push((h.arm.clone(), h.settled));
         }
         timings.push(timing);
     }
@@ -239,6 +239,7 @@ fn read_step(s: &Value, k: usize, scene: &Scene, robot: &Robot) -> std::result::
                 held: (span_of(giver, &["grasp"], false)?.0, span_of(giver, &["handoff"], false)?.0),
                 pass: span_of(giver, &["pass"], false)?,
                 retreat: span_of(giver, &["retreat"], false)?,
+                settled: span_of(giver, &["transit"], true)?.1,
             })
         }
     };
@@ -306,11 +307,11 @@ fn check_phases(t: &StepTiming) -> std::result::Result<(), String> {
 /// the part off.
 fn check_handover(t: &StepTiming) -> std::result::Result<(), String> {
     let Some(h) = &t.handover else { return Ok(()) };
-    let order = [h.held.0, h.pass.0, h.pass.1, t.held.0, h.held.1, h.retreat.0, h.retreat.1, t.transfer.0];
+    let order = [h.held.0, h.pass.0, h.pass.1, t.held.0, h.held.1, h.retreat.0, h.retreat.1, h.settled, t.transfer.0];
     if order.windows(2).any(|w| w[0] > w[1] + TIME_TOLERANCE) {
         return Err(format!(
-            "handover phase times must increase: giver grasp {:.3} s, pass {:.3}..{:.3} s, taker regrasp {:.3} s, handoff {:.3} s, giver retreat {:.3}..{:.3} s, transfer {:.3} s",
-            order[0], order[1], order[2], order[3], order[4], order[5], order[6], order[7]
+            "handover phase times must increase: giver grasp {:.3} s, pass {:.3}..{:.3} s, taker regrasp {:.3} s, handoff {:.3} s, giver retreat {:.3}..{:.3} s, giver home {:.3} s, transfer {:.3} s",
+            order[0], order[1], order[2], order[3], order[4], order[5], order[6], order[7], order[8]
         ));
     }
     let sample = |time: f64| (time * SAMPLE_RATE).round();

@@ -153,6 +153,8 @@ pub struct GiverTiming {
     /// Its retreat after the handoff: start and end (its fingers may touch
     /// the part until then).
     pub retreat: (f64, f64),
+    /// When its last segment of the step (the way home) ends: the arm is free.
+    pub settled: f64,
 }
 
 impl StepTiming {
@@ -179,6 +181,7 @@ pub fn step_timings(plan: &MotionPlan, spans: &[Vec<(f64, f64)>]) -> Vec<StepTim
                 held: (find_of(&h.giver, &[SegmentKind::Grasp], false).0, find_of(&h.giver, &[SegmentKind::Handoff], false).0),
                 pass: find_of(&h.giver, &[SegmentKind::Pass], false),
                 retreat: find_of(&h.giver, &[SegmentKind::Retreat], false),
+                settled: find_of(&h.giver, &[SegmentKind::Transit], true).1,
             });
             StepTiming {
                 part: s.part,
