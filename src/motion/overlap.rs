@@ -18,7 +18,10 @@
 //! (both arms, the parts in both hands); where a sample collides the block
 //! starts 0.1 s later, at the latest when every earlier step has ended (no
 //! overlap: the situation it was planned in). The waist moves only in
-//! segments no other segment overlaps.
+//! segments no other segment overlaps. A handover step ([`super::handover`])
+//! drives both arms: it overlaps no earlier step, and a later step's pick
+//! waits for its own arm's last segment of it (the giver is home before the
+//! taker has inserted).
 
 use super::steps::{MotionPlan, PlannedStep};
 use super::timing::{side_of, side_of_arm, time_segment, Columns, SAMPLE_RATE};
