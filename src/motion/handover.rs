@@ -34,11 +34,19 @@ type Outcome<T> = std::result::Result<T, StepFailure>;
 /// (the nearest of the part frame's six axes) and a third of the part along
 /// its longest side, since two hands on one part must hold it from
 /// different sides or at different places.
-const GRASPS_PER_BUCKET: usize = 1;
-/// Grasps screened with IK per role, at most.
-const SCREENED_PER_ROLE: usize = 80;
+const GRASPS_PER_BUCKET: usize = 3;
+/// Grasps screened with IK per role, at most (grasps of full buckets are
+/// passed over without IK).
+const SCREENED_PER_ROLE: usize = 150;
 /// Grasp pairs and poses planned in full (paths included) before giving up.
 const MAX_PLANNED_PAIRS: usize = 12;
+/// How far the giver backs off along its approach axis after the handoff,
+/// at least, m: farther than after a release (0.10 m), since the part in
+/// the taker's hand is not quite where it was planned (the exchange shifts
+/// it 1-2 mm in the hands) and the giver's way home starts beside it. With
+/// 0.10 m a NEXTAGE finger brushed the bar of this module's test 0.5 s into
+/// its way home.
+const GIVER_RETREAT: f64 = 0.15;
 /// Heights of the handover pose above the table top, m (the first preferred).
 const HEIGHTS: [f64; 3] = [0.25, 0.35, 0.18];
 /// Offsets of the handover pose along the robot's x axis from its centre, m.
@@ -129,31 +137,38 @@ pub(super) fn plan_handover(c: &Context, req: &Request) -> (Option<PlannedStep>,
         let giver = Role { arm: &c.robot.arms[g], lock: locked_arm(&c.robot, &c.robot.arms[g]) };
         let taker = Role { arm: &c.robot.arms[t], lock: locked_arm(&c.robot, &c.robot.arms[t]) };
         let name = giver.arm.name.clone();
-        let picks = screened(c, req, giver.arm, true);
+        // The giver's picks are planned once (they do not depend on the handover pose).
+        let mut picks = Vec::new();
+        for choice in screened(c, req, giver.arm, true) {
+            match plan_pick(c, req, giver.arm, &choice) {
+                Ok(pick) => picks.push(pick),
+                Err(failure) => failures.push((name.clone(), Some(choice.grasp), failure)),
+            }
+        }
         let places = screened(c, req, taker.arm, false);
         if picks.is_empty() || places.is_empty() {
-            let (who, what) = if picks.is_empty() { (&giver.arm.name, format!("none of the {} grasps free at the start pose", req.pick_grasps.len())) } else { (&taker.arm.name, format!("none of the {} grasps accessible at the goal", req.place_grasps.len())) };
+            let (who, what) = if picks.is_empty() { (&giver.arm.name, format!("none of the {} grasps free at the start pose with a collision-free pick", req.pick_grasps.len())) } else { (&taker.arm.name, format!("none of the {} grasps accessible at the goal", req.place_grasps.len())) };
             failures.push((name, None, StepFailure::NoHandover { reason: format!("the {who} arm reaches {what}") }));
             continue;
         }
         let mut compatible = 0;
         for pose in handover_poses(c, req) {
             for pick in &picks {
-                let Some(giver_q) = exchange_ik(c, giver.arm, &(pose * pick.tcp), &c.robot.home) else { continue };
+                let Some(giver_q) = exchange_ik(c, giver.arm, &(pose * pick.choice.tcp), &c.robot.home) else { continue };
                 let q_giver = full_of(c, giver.arm, &c.robot.home, &giver_q);
                 for place in &places {
                     if c.options.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
                         failures.push((name, None, StepFailure::NoHandover { reason: "the time limit ran out".into() }));
                         return (None, failures);
                     }
-                    if !screen_pair(c, req, &giver, &taker, pick, place, &pose, &q_giver) {
+                    if !screen_pair(c, req, &giver, &taker, &pick.choice, place, &pose, &q_giver) {
                         continue;
                     }
                     compatible += 1;
                     planned += 1;
                     match plan_pair(c, req, &giver, &taker, pick, place, &pose) {
                         Ok(step) => return (Some(step), failures),
-                        Err(failure) => failures.push((name.clone(), Some(pick.grasp), failure)),
+                        Err(failure) => failures.push((name.clone(), Some(pick.choice.grasp), failure)),
                     }
                     if planned >= MAX_PLANNED_PAIRS {
                         return (None, failures);
@@ -191,28 +206,56 @@ fn screened(c: &Context, req: &Request, arm: &Arm, pick: bool) -> Vec<Choice> {
     let ids = if pick { req.pick_grasps } else { req.place_grasps };
     let mut out = Vec::new();
     let mut per_bucket = [0usize; 18];
-    for &grasp in ids.iter().take(SCREENED_PER_ROLE) {
+    let mut screened = 0;
+    // Grasps nearer the part's ends first (two hands on one part need room
+    // side by side), otherwise in the caller's order.
+    let mut ids = ids.to_vec();
+    ids.sort_by(|a, b| off_centre(&part.solid, set, *b).total_cmp(&off_centre(&part.solid, set, *a)));
+    for grasp in ids {
         let Some(g) = set.grasps.get(grasp) else { continue };
         let b = bucket(&part.solid, &g.tcp);
         if per_bucket[b] >= GRASPS_PER_BUCKET {
             continue;
         }
+        if screened >= SCREENED_PER_ROLE {
+            break;
+        }
+        screened += 1;
         for (flipped, tcp) in [(false, g.tcp), (true, g.tcp * flip())] {
-            let (at, off) = if pick {
+            let choice = Choice { grasp, flipped, tcp };
+            let fingers = Fingers::of(c, arm, g.width);
+            let w = worlds(c, req, arm, &choice, &fingers);
+            // Collision-checked IK (the nearest branch free, others tried) at
+            // the grasp (the part touches the hand: the robot alone) and at
+            // the pregrasp (the part on the table) or the pre-insert pose
+            // (the part in the hand).
+            let (at, off, off_world, held) = if pick {
                 let at = part.start * tcp;
-                (at, at * Pose::translation(0.0, 0.0, -c.options.pregrasp_distance))
+                (at, at * Pose::translation(0.0, 0.0, -c.options.pregrasp_distance), &w.with_part, None)
             } else {
                 let at = part.goal * tcp;
-                (at, Pose::from_parts((at.translation.vector + req.direction * req.insertion_distance).into(), at.rotation))
+                (at, Pose::from_parts((at.translation.vector + req.direction * req.insertion_distance).into(), at.rotation), &w.without_part, Some(&w.attached))
             };
-            if exchange_ik(c, arm, &at, &c.robot.home).is_some() && exchange_ik(c, arm, &off, &c.robot.home).is_some() {
-                out.push(Choice { grasp, flipped, tcp });
+            let mut solver = Solver { c, arm, whole: arm, stats: IkStats::default() };
+            let home = arm.group_values(&c.robot.model, &c.robot.home);
+            let free = |solver: &mut Solver, name: &'static str, target: &Pose, world: &[Obstacle], held: Option<&Attached>| solver.ik(name, target, &c.robot.home, &home, world, held).is_ok();
+            if free(&mut solver, "grasp", &at, &w.without_part, None) && free(&mut solver, "key pose", &off, off_world, held) {
+                out.push(choice);
                 per_bucket[b] += 1;
                 break;
             }
         }
     }
     out
+}
+
+/// How far grasp `id`'s TCP lies from the middle of the part's bounding box
+/// along its longest side, m (0 for an unknown id).
+fn off_centre(solid: &crate::geometry::Solid, set: &crate::grasp::GraspSet, id: usize) -> f64 {
+    let Some(g) = set.grasps.get(id) else { return 0.0 };
+    let (lo, hi) = (solid.aabb.mins, solid.aabb.maxs);
+    let long = (0..3).max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b]))).unwrap_or(0);
+    (g.tcp.translation.vector[long] - 0.5 * (lo[long] + hi[long])).abs()
 }
 
 /// A grasp's bucket (0..18): which of the part frame's six axes (+x, -x,
@@ -319,18 +362,56 @@ fn last(path: &[Vec<f64>]) -> Vec<f64> {
     path.last().cloned().unwrap_or_default()
 }
 
-/// Plans the whole handover step with the giver's `pick` and the taker's
-/// `place` grasps, the part at `pose` during the exchange: every IK problem
-/// first, then the lines' collision checks, then the joint-space paths.
+/// The giver's pick as a one-arm step plans it (its whole group): the hand
+/// preshaped and closed at the step's start, the pregrasp, the approach
+/// and the lift (checked, full configurations).
+#[derive(Clone)]
+struct Pick {
+    choice: Choice,
+    q_open: Vec<f64>,
+    q_closed: Vec<f64>,
+    /// The giver's group where the step starts, at the pregrasp, the grasp and the lift.
+    reference: Vec<f64>,
+    q_pregrasp: Vec<f64>,
+    q_grasp: Vec<f64>,
+    q_lift: Vec<f64>,
+    approach: Vec<Vec<f64>>,
+    lift: Vec<Vec<f64>>,
+    stats: IkStats,
+}
+
+/// Plans the giver's pick with `choice`.
+fn plan_pick(c: &Context, req: &Request, giver: &Arm, choice: &Choice) -> Outcome<Pick> {
+    use SegmentKind::*;
+    let fingers = Fingers::of(c, giver, c.grasps[req.part].grasps[choice.grasp].width);
+    let poses = KeyPoses::new(c, &req.candidate(giver, choice.grasp), &choice.tcp);
+    let worlds = worlds(c, req, giver, choice, &fingers);
+    let mut sg = Solver { c, arm: giver, whole: giver, stats: IkStats::default() };
+    let q_open = fingers.set(req.q_now, fingers.open);
+    let q_closed = fingers.set(&q_open, fingers.closed);
+    let reference = giver.group_values(&c.robot.model, req.q_now);
+    let q_pregrasp = sg.ik("pregrasp", &poses.pregrasp, &q_open, &reference, &worlds.with_part, None)?;
+    let approach = sg.line(Approach, &q_open, &q_pregrasp, &poses.grasp_start)?;
+    let q_grasp = last(&approach);
+    let lift = sg.line(Lift, &q_closed, &q_grasp, &poses.lift)?;
+    let q_lift = last(&lift);
+    let approach = sg.check(Approach, &approach, &q_open, &worlds.without_part, None)?;
+    let lift = sg.check(Lift, &lift, &q_closed, &worlds.without_part, Some(&worlds.attached))?;
+    Ok(Pick { choice: *choice, q_open, q_closed, reference, q_pregrasp, q_grasp, q_lift, approach, lift, stats: sg.stats })
+}
+
+/// Plans the whole handover step from the giver's planned `pick` with the
+/// taker's `place` grasp, the part at `pose` during the exchange: every IK
+/// problem first, then the lines' collision checks, then the joint-space paths.
 #[allow(clippy::too_many_arguments)]
-fn plan_pair(c: &Context, req: &Request, giver: &Role, taker: &Role, pick: &Choice, place: &Choice, pose: &Pose) -> Outcome<PlannedStep> {
+fn plan_pair(c: &Context, req: &Request, giver: &Role, taker: &Role, planned_pick: &Pick, place: &Choice, pose: &Pose) -> Outcome<PlannedStep> {
     use SegmentKind::*;
     let model = &c.robot.model;
     let set = &c.grasps[req.part];
+    let pick = &planned_pick.choice;
     let fingers_g = Fingers::of(c, giver.arm, set.grasps[pick.grasp].width);
     let fingers_t = Fingers::of(c, taker.arm, set.grasps[place.grasp].width);
-    let poses_g = KeyPoses::new(c, &req.candidate(giver.arm, pick.grasp), &pick.tcp);
-    let poses_t = KeyPoses::new(c, &req.candidate(taker.arm, place.grasp), &place.tcp);
+        let poses_t = KeyPoses::new(c, &req.candidate(taker.arm, place.grasp), &place.tcp);
     let worlds_g = worlds(c, req, giver.arm, pick, &fingers_g);
     let worlds_t = worlds(c, req, taker.arm, place, &fingers_t);
     let world = &worlds_g.without_part;
@@ -339,16 +420,9 @@ fn plan_pair(c: &Context, req: &Request, giver: &Role, taker: &Role, pick: &Choi
     let mut in_taker = worlds_t.attached.clone();
     in_taker.allowed_links.extend(fingers_g.links.iter().copied());
 
-    // The giver picks the part as a one-arm step does (its whole group).
-    let mut sg = Solver { c, arm: giver.arm, whole: giver.arm, stats: IkStats::default() };
-    let q_open_g = fingers_g.set(req.q_now, fingers_g.open);
-    let q_closed_g = fingers_g.set(&q_open_g, fingers_g.closed);
-    let reference = giver.arm.group_values(model, req.q_now);
-    let q_pregrasp = sg.ik("pregrasp", &poses_g.pregrasp, &q_open_g, &reference, &worlds_g.with_part, None)?;
-    let approach_g = sg.line(Approach, &q_open_g, &q_pregrasp, &poses_g.grasp_start)?;
-    let q_grasp = last(&approach_g);
-    let lift = sg.line(Lift, &q_closed_g, &q_grasp, &poses_g.lift)?;
-    let q_lift = last(&lift);
+    // The giver has picked the part as a one-arm step does (its whole group).
+    let Pick { q_open: q_open_g, q_closed: q_closed_g, reference, q_pregrasp, q_grasp, q_lift, approach: approach_g, lift, stats, .. } = planned_pick.clone();
+    let mut sg = Solver { c, arm: giver.arm, whole: giver.arm, stats };
     let exchange_g = *pose * pick.tcp;
     let q_exchange_g = sg.ik("handover", &exchange_g, &q_closed_g, &q_lift, world, Some(&worlds_g.attached))?;
     let q_exchange = full_of(c, giver.arm, &q_closed_g, &q_exchange_g);
@@ -365,7 +439,11 @@ fn plan_pair(c: &Context, req: &Request, giver: &Role, taker: &Role, pick: &Choi
     // The giver lets go and backs off along its approach axis, the shared joints kept.
     let mut sr = Solver { c, arm: giver.moving(), whole: giver.arm, stats: st.stats };
     let q_handoff = fingers_g.set(&q_taken, fingers_g.open);
-    let back_to = exchange_g * Pose::translation(0.0, 0.0, -c.options.retreat_distance);
+    // As after a release: until the open hand has cleared the part (at the
+    // handover pose), plus the starting offset, and at least GIVER_RETREAT.
+    let part_solid = c.scene.parts[req.part].solid.as_ref();
+    let clearing = set.hands.get(pick.grasp).map_or(0.0, |hand| crate::grasp::collision::hand_clearing(hand, &exchange_g, &(exchange_g.rotation * -Vec3::z()), &[(part_solid, *pose)], c.scene.planner.contact_tolerance));
+    let back_to = exchange_g * Pose::translation(0.0, 0.0, -GIVER_RETREAT.max(clearing + c.scene.planner.starting_offset));
     let retreat_g = sr.line(Retreat, &q_handoff, &giver.moving().group_values(model, &q_handoff), &back_to)?;
     let giver_home = giver.moving().group_values(model, &c.robot.home);
     let q_given = full_of(c, giver.moving(), &sr.full(&q_handoff, &last(&retreat_g)), &giver_home);
@@ -377,8 +455,6 @@ fn plan_pair(c: &Context, req: &Request, giver: &Role, taker: &Role, pick: &Choi
     let place_open = fingers_t.set(&place_closed, fingers_t.open);
 
     // The lines' collision checks.
-    let approach_g = sr.check_of(giver.arm, Approach, &approach_g, &q_open_g, &worlds_g.without_part, None)?;
-    let lift = sr.check_of(giver.arm, Lift, &lift, &q_closed_g, world, Some(&worlds_g.attached))?;
     let approach_t = sr.check_of(taker.moving(), Approach, &approach_t, &q_ready, world, Some(&in_giver))?;
     if let Some(pair) = collision(c, &q_taken, world, std::slice::from_ref(&in_giver)) {
         return Err(StepFailure::Collision { segment: Regrasp, waypoint: 0, pair, configuration: q_taken });
@@ -458,4 +534,68 @@ fn plan_pair(c: &Context, req: &Request, giver: &Role, taker: &Role, pick: &Choi
         carried: Some(Carried(worlds_t.attached.clone())),
         handover: Some(handover),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{plan_handover, Request};
+    use crate::motion::joint_planner::Ompl;
+    use crate::motion::planner::PlanOptions;
+    use crate::motion::steps::{Context, MotionPlan, SegmentKind, StepOptions};
+    use crate::robot::Robot;
+    use std::sync::Arc;
+
+    /// On the NEXTAGE, whose arms share the waist: a bar handed from one arm
+    /// to the other (planned directly, as if neither arm could
+    /// carry it alone) keeps the waist still from the pass to the handoff,
+    /// every segment starts where the one before ended, and the step
+    /// verifies in MuJoCo with the part held by friction in both hands.
+    #[test]
+    fn a_handover_with_the_waist_shared_plans_and_verifies() {
+        // A 120 x 30 x 30 mm bar on the left of the NEXTAGE's table, going to its right.
+        let dir = std::env::temp_dir().join(format!("kumitate-handover-unit-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let path = dir.join("bar.toml");
+        let text = "schema = \"kumitate.scene/1\"\nname = \"bar\"\nunits = \"mm\"\n[assembly]\npose = { xyz = [420, -200, 800] }\n[[part]]\nname = \"bar\"\npolycube = { cube = 30.0, cells = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]] }\ndensity = 700.0\nstart = { xyz = [420, 200, 800] }\n";
+        std::fs::write(&path, text).expect("scene file");
+        let scene = crate::scene::load(&path).expect("scene");
+        let _ = std::fs::remove_dir_all(&dir);
+        let robot = Arc::new(Robot::load(&Robot::bundled_path()).expect("robot"));
+        let grasps = crate::grasp::plan_scene(&scene, &crate::grasp::Gripper::bundled(), 0, false);
+        let options = StepOptions::default();
+        let ompl = Ompl { options: PlanOptions { planner: options.planner, time_limit: options.time_limit, resolution: options.resolution, simplify: true, seed: 1, deadline: None } };
+        let c = Context { excluded: &[], scene: &scene, robot: robot.clone(), grasps: &grasps, options, base: scene.robot.base, planner: &ompl };
+        let t = scene.part_index("bar").expect("bar");
+        let waiting: Vec<usize> = (0..scene.parts.len()).filter(|&i| i != t).collect();
+        let all: Vec<usize> = (0..grasps[t].grasps.len()).collect();
+        let request = Request { part: t, direction: crate::math::Vec3::z(), insertion_distance: scene.planner.starting_offset, placed: &[], waiting: &waiting, q_now: &robot.home, pick_grasps: &all, place_grasps: &all };
+        let (step, failures) = plan_handover(&c, &request);
+        let step = step.unwrap_or_else(|| panic!("no handover: {:?}", failures.iter().map(|f| f.2.to_string()).collect::<Vec<_>>()));
+        let giver = step.handover.as_ref().expect("a handover").giver.clone();
+        assert_ne!(giver, step.arm);
+        // Continuity: every segment starts where the one before ended.
+        let mut last = robot.home.clone();
+        let fingers: Vec<usize> = robot.grippers.values().flatten().filter_map(|j| robot.model.joint(j).and_then(|i| robot.model.joints[i].q_index)).collect();
+        for seg in &step.segments {
+            let first = &seg.waypoints[0];
+            let jump = (0..first.len()).filter(|i| !fingers.contains(i)).map(|i| (first[i] - last[i]).abs()).fold(0.0, f64::max);
+            assert!(jump < 1e-6, "{:?} of {} starts {jump} rad from where the step was", seg.kind, step.arm_of(seg));
+            last = seg.waypoints.last().cloned().expect("waypoints");
+        }
+        // The waist (shared by both arm groups) holds from the pass's end to the handoff's end.
+        let waist = robot.model.joint("CHEST_JOINT0").and_then(|j| robot.model.joints[j].q_index).expect("waist");
+        let pass = step.segments.iter().position(|g| g.kind == SegmentKind::Pass).expect("pass");
+        let handoff = step.segments.iter().position(|g| g.kind == SegmentKind::Handoff).expect("handoff");
+        let at_exchange = step.segments[pass].waypoints.last().expect("pass end")[waist];
+        for seg in &step.segments[pass + 1..=handoff] {
+            assert!(seg.waypoints.iter().all(|q| (q[waist] - at_exchange).abs() < 1e-9), "{:?} turns the waist", seg.kind);
+        }
+        let plan = MotionPlan { order: vec![t], steps: vec![step], fallbacks: Vec::new(), start: robot.home.clone(), schedule: crate::motion::overlap::ScheduleMode::Sequential };
+        let (trajectory, spans) = crate::motion::timing::build_trajectory(&robot, &plan);
+        let report = crate::sim::execute::execute(&scene, &robot, &plan, &trajectory, &spans).expect("simulation");
+        let verdict = &report.steps[0];
+        eprintln!("NEXTAGE handover of the bar: {} gives, {} takes; {:.3} mm {:.3} deg, slip {:.2} mm, giver slip {:?}", giver, plan.steps[0].arm, verdict.position_error_mm, verdict.orientation_error_deg, verdict.slip_mm, verdict.handover);
+        assert!(verdict.success, "{verdict:?}");
+        assert!(verdict.robot_contacts.is_empty(), "{:?}", verdict.robot_contacts);
+    }
 }

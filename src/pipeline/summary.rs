@@ -111,7 +111,7 @@ mod tests {
     use crate::sim::execute::StepVerdict;
 
     fn verdict(part: &str, success: bool) -> StepVerdict {
-        StepVerdict { part: part.into(), position_error_mm: 3.95, orientation_error_deg: 0.5, held: true, slip_mm: 0.2, stable_after_release: success, disturbed: if success { vec![] } else { vec!["base".into()] }, transfer_contacts: vec![], robot_contacts: vec![], insertion: None, contacts_ok: true, missing_contacts: vec![], largest_contact_gap_mm: 0.0, correction_failures: vec![], success }
+        StepVerdict { part: part.into(), position_error_mm: 3.95, orientation_error_deg: 0.5, held: true, slip_mm: 0.2, stable_after_release: success, disturbed: if success { vec![] } else { vec!["base".into()] }, transfer_contacts: vec![], robot_contacts: vec![], insertion: None, contacts_ok: true, missing_contacts: vec![], largest_contact_gap_mm: 0.0, handover: None, correction_failures: vec![], success }
     }
 
     #[test]
