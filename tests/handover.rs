@@ -142,3 +142,50 @@ fn a_part_one_arm_can_carry_is_not_handed_over() {
     assert!(plan["fallbacks"].as_array().expect("fallbacks").iter().all(|f| f["cause"] != "no_handover"));
     assert_eq!(plan["simulation"]["success"], true, "{}", plan["simulation"]);
 }
+
+/// On the NEXTAGE, whose arms share the waist: a bar on the left of its
+/// table going to the right, handed from one arm to the other (asked for
+/// directly, since either arm could carry it alone): every segment starts
+/// where the one before ended, the waist holds from the pass to the handoff
+/// (the taker moves its arm joints only while the giver holds the part),
+/// and the step verifies in MuJoCo with the part held by friction in both
+/// hands and no robot contact.
+#[test]
+fn a_handover_with_the_waist_shared_plans_and_verifies() {
+    use kumitate::motion::steps::{MotionPlan, SegmentKind, StepOptions};
+    use std::sync::Arc;
+    let dir = crate::common::scratch("handover_nextage");
+    let path = dir.join("bar.toml");
+    let text = "schema = \"kumitate.scene/1\"\nname = \"bar\"\nunits = \"mm\"\n[assembly]\npose = { xyz = [420, -200, 800] }\n[[part]]\nname = \"bar\"\npolycube = { cube = 30.0, cells = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]] }\ndensity = 700.0\nstart = { xyz = [420, 200, 800] }\n";
+    std::fs::write(&path, text).expect("scene file");
+    let scene = kumitate::scene::load(&path).expect("scene");
+    let robot = Arc::new(Robot::load(&Robot::bundled_path()).expect("robot"));
+    let grasps = kumitate::grasp::plan_scene(&scene, &kumitate::grasp::Gripper::bundled(), 0, false);
+    let bar = scene.part_index("bar").expect("bar");
+    let step = kumitate::motion::handover::plan_first_step_handover(&scene, robot.clone(), &grasps, bar, StepOptions::default()).unwrap_or_else(|e| panic!("no handover: {e:?}"));
+    let giver = step.handover.as_ref().expect("a handover").giver.clone();
+    assert_ne!(giver, step.arm);
+    let model = &robot.model;
+    let fingers: Vec<usize> = robot.grippers.values().flatten().filter_map(|j| model.joint(j).and_then(|i| model.joints[i].q_index)).collect();
+    let mut last = robot.home.clone();
+    for seg in &step.segments {
+        let first = &seg.waypoints[0];
+        let jump = (0..first.len()).filter(|i| !fingers.contains(i)).map(|i| (first[i] - last[i]).abs()).fold(0.0, f64::max);
+        assert!(jump < 1e-6, "{:?} of {} starts {jump} rad from where the step was", seg.kind, step.arm_of(seg));
+        last = seg.waypoints.last().cloned().expect("waypoints");
+    }
+    let waist = model.joint("CHEST_JOINT0").and_then(|j| model.joints[j].q_index).expect("waist");
+    let at = |kind: SegmentKind| step.segments.iter().position(|g| g.kind == kind).expect("segment");
+    let at_exchange = step.segments[at(SegmentKind::Pass)].waypoints.last().expect("pass end")[waist];
+    for seg in &step.segments[at(SegmentKind::Pass) + 1..=at(SegmentKind::Handoff)] {
+        assert!(seg.waypoints.iter().all(|q| (q[waist] - at_exchange).abs() < 1e-9), "{:?} turns the waist", seg.kind);
+    }
+    let plan = MotionPlan { order: vec![bar], steps: vec![step], fallbacks: Vec::new(), start: robot.home.clone(), schedule: kumitate::motion::overlap::ScheduleMode::Sequential };
+    let (trajectory, spans) = kumitate::motion::timing::build_trajectory(&robot, &plan);
+    crate::common::assert_joint_limits("NEXTAGE handover", &robot, &trajectory);
+    let report = kumitate::sim::execute::execute(&scene, &robot, &plan, &trajectory, &spans).expect("simulation");
+    let verdict = &report.steps[0];
+    eprintln!("NEXTAGE handover of the bar: {giver} gives, {} takes; {:.3} mm {:.3} deg, slip {:.2} mm, {:?}", plan.steps[0].arm, verdict.position_error_mm, verdict.orientation_error_deg, verdict.slip_mm, verdict.handover);
+    assert!(verdict.success, "{verdict:?}");
+    assert!(verdict.robot_contacts.is_empty(), "{:?}", verdict.robot_contacts);
+}

@@ -44,7 +44,7 @@ const MAX_PLANNED_PAIRS: usize = 12;
 /// at least, m: farther than after a release (0.10 m), since the part in
 /// the taker's hand is not quite where it was planned (the exchange shifts
 /// it 1-2 mm in the hands) and the giver's way home starts beside it. With
-/// 0.10 m a NEXTAGE finger brushed the bar of this module's test 0.5 s into
+/// 0.10 m a NEXTAGE finger brushed the bar of tests/handover.rs 0.5 s into
 /// its way home.
 const GIVER_RETREAT: f64 = 0.15;
 /// Heights of the handover pose above the table top, m (the first preferred).
@@ -411,7 +411,7 @@ fn plan_pair(c: &Context, req: &Request, giver: &Role, taker: &Role, planned_pic
     let pick = &planned_pick.choice;
     let fingers_g = Fingers::of(c, giver.arm, set.grasps[pick.grasp].width);
     let fingers_t = Fingers::of(c, taker.arm, set.grasps[place.grasp].width);
-        let poses_t = KeyPoses::new(c, &req.candidate(taker.arm, place.grasp), &place.tcp);
+    let poses_t = KeyPoses::new(c, &req.candidate(taker.arm, place.grasp), &place.tcp);
     let worlds_g = worlds(c, req, giver.arm, pick, &fingers_g);
     let worlds_t = worlds(c, req, taker.arm, place, &fingers_t);
     let world = &worlds_g.without_part;
@@ -430,10 +430,10 @@ fn plan_pair(c: &Context, req: &Request, giver: &Role, taker: &Role, planned_pic
     // The taker approaches the part the giver holds, the shared joints kept.
     let mut st = Solver { c, arm: taker.moving(), whole: taker.arm, stats: sg.stats };
     let q_ready = fingers_t.set(&q_exchange, fingers_t.open);
-    let taker_home = taker.moving().group_values(model, &q_ready);
+    let taker_from = taker.moving().group_values(model, &q_ready);
     let exchange_t = *pose * place.tcp;
     let pre_t = exchange_t * Pose::translation(0.0, 0.0, -c.options.pregrasp_distance);
-    let q_pre_t = st.ik("handover pregrasp", &pre_t, &q_ready, &taker_home, world, Some(&worlds_g.attached))?;
+    let q_pre_t = st.ik("handover pregrasp", &pre_t, &q_ready, &taker_from, world, Some(&worlds_g.attached))?;
     let approach_t = st.line(Approach, &q_ready, &q_pre_t, &exchange_t)?;
     let q_taken = fingers_t.set(&st.full(&q_ready, &last(&approach_t)), fingers_t.closed);
     // The giver lets go and backs off along its approach axis, the shared joints kept.
@@ -469,7 +469,7 @@ fn plan_pair(c: &Context, req: &Request, giver: &Role, taker: &Role, planned_pic
     let of = |arm: &Arm, q: &[f64]| arm.group_values(model, q);
     let transit_g = joint(giver.arm, "transit", &q_open_g, &reference, &q_pregrasp, &worlds_g.with_part, None)?;
     let pass = joint(giver.arm, "pass", &q_closed_g, &q_lift, &q_exchange_g, world, Some(&worlds_g.attached))?;
-    let transit_t = joint(taker.moving(), "handover transit", &q_ready, &taker_home, &q_pre_t, world, Some(&worlds_g.attached))?;
+    let transit_t = joint(taker.moving(), "handover transit", &q_ready, &taker_from, &q_pre_t, world, Some(&worlds_g.attached))?;
     let retreated_g = last(&retreat_g);
     let home_g = joint(giver.moving(), "giver home", &retreated_g, &of(giver.moving(), &retreated_g), &giver_home, world, Some(&worlds_t.attached))?;
     let preinsert_full = sp.full(&place_closed, &q_preinsert);
@@ -536,66 +536,25 @@ fn plan_pair(c: &Context, req: &Request, giver: &Role, taker: &Role, planned_pic
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::{plan_handover, Request};
-    use crate::motion::joint_planner::Ompl;
-    use crate::motion::planner::PlanOptions;
-    use crate::motion::steps::{Context, MotionPlan, SegmentKind, StepOptions};
-    use crate::robot::Robot;
-    use std::sync::Arc;
-
-    /// On the NEXTAGE, whose arms share the waist: a bar handed from one arm
-    /// to the other (planned directly, as if neither arm could
-    /// carry it alone) keeps the waist still from the pass to the handoff,
-    /// every segment starts where the one before ended, and the step
-    /// verifies in MuJoCo with the part held by friction in both hands.
-    #[test]
-    fn a_handover_with_the_waist_shared_plans_and_verifies() {
-        // A 120 x 30 x 30 mm bar on the left of the NEXTAGE's table, going to its right.
-        let dir = std::env::temp_dir().join(format!("kumitate-handover-unit-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).expect("temp dir");
-        let path = dir.join("bar.toml");
-        let text = "schema = \"kumitate.scene/1\"\nname = \"bar\"\nunits = \"mm\"\n[assembly]\npose = { xyz = [420, -200, 800] }\n[[part]]\nname = \"bar\"\npolycube = { cube = 30.0, cells = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]] }\ndensity = 700.0\nstart = { xyz = [420, 200, 800] }\n";
-        std::fs::write(&path, text).expect("scene file");
-        let scene = crate::scene::load(&path).expect("scene");
-        let _ = std::fs::remove_dir_all(&dir);
-        let robot = Arc::new(Robot::load(&Robot::bundled_path()).expect("robot"));
-        let grasps = crate::grasp::plan_scene(&scene, &crate::grasp::Gripper::bundled(), 0, false);
-        let options = StepOptions::default();
-        let ompl = Ompl { options: PlanOptions { planner: options.planner, time_limit: options.time_limit, resolution: options.resolution, simplify: true, seed: 1, deadline: None } };
-        let c = Context { excluded: &[], scene: &scene, robot: robot.clone(), grasps: &grasps, options, base: scene.robot.base, planner: &ompl };
-        let t = scene.part_index("bar").expect("bar");
-        let waiting: Vec<usize> = (0..scene.parts.len()).filter(|&i| i != t).collect();
-        let all: Vec<usize> = (0..grasps[t].grasps.len()).collect();
-        let request = Request { part: t, direction: crate::math::Vec3::z(), insertion_distance: scene.planner.starting_offset, placed: &[], waiting: &waiting, q_now: &robot.home, pick_grasps: &all, place_grasps: &all };
-        let (step, failures) = plan_handover(&c, &request);
-        let step = step.unwrap_or_else(|| panic!("no handover: {:?}", failures.iter().map(|f| f.2.to_string()).collect::<Vec<_>>()));
-        let giver = step.handover.as_ref().expect("a handover").giver.clone();
-        assert_ne!(giver, step.arm);
-        // Continuity: every segment starts where the one before ended.
-        let mut last = robot.home.clone();
-        let fingers: Vec<usize> = robot.grippers.values().flatten().filter_map(|j| robot.model.joint(j).and_then(|i| robot.model.joints[i].q_index)).collect();
-        for seg in &step.segments {
-            let first = &seg.waypoints[0];
-            let jump = (0..first.len()).filter(|i| !fingers.contains(i)).map(|i| (first[i] - last[i]).abs()).fold(0.0, f64::max);
-            assert!(jump < 1e-6, "{:?} of {} starts {jump} rad from where the step was", seg.kind, step.arm_of(seg));
-            last = seg.waypoints.last().cloned().expect("waypoints");
-        }
-        // The waist (shared by both arm groups) holds from the pass's end to the handoff's end.
-        let waist = robot.model.joint("CHEST_JOINT0").and_then(|j| robot.model.joints[j].q_index).expect("waist");
-        let pass = step.segments.iter().position(|g| g.kind == SegmentKind::Pass).expect("pass");
-        let handoff = step.segments.iter().position(|g| g.kind == SegmentKind::Handoff).expect("handoff");
-        let at_exchange = step.segments[pass].waypoints.last().expect("pass end")[waist];
-        for seg in &step.segments[pass + 1..=handoff] {
-            assert!(seg.waypoints.iter().all(|q| (q[waist] - at_exchange).abs() < 1e-9), "{:?} turns the waist", seg.kind);
-        }
-        let plan = MotionPlan { order: vec![t], steps: vec![step], fallbacks: Vec::new(), start: robot.home.clone(), schedule: crate::motion::overlap::ScheduleMode::Sequential };
-        let (trajectory, spans) = crate::motion::timing::build_trajectory(&robot, &plan);
-        let report = crate::sim::execute::execute(&scene, &robot, &plan, &trajectory, &spans).expect("simulation");
-        let verdict = &report.steps[0];
-        eprintln!("NEXTAGE handover of the bar: {} gives, {} takes; {:.3} mm {:.3} deg, slip {:.2} mm, giver slip {:?}", giver, plan.steps[0].arm, verdict.position_error_mm, verdict.orientation_error_deg, verdict.slip_mm, verdict.handover);
-        assert!(verdict.success, "{verdict:?}");
-        assert!(verdict.robot_contacts.is_empty(), "{:?}", verdict.robot_contacts);
+/// Plans a handover of `part` as the first step of a plan (nothing placed,
+/// every other moved part waiting at its start; inserted along +z from
+/// `starting_offset` above its goal), whether or not one arm could carry it
+/// alone: the handover on its own, for tests and benchmarks. The error
+/// lists why each candidate failed.
+pub fn plan_first_step_handover(scene: &crate::scene::Scene, robot: std::sync::Arc<crate::robot::Robot>, grasps: &[std::sync::Arc<crate::grasp::GraspSet>], part: usize, options: super::steps::StepOptions) -> std::result::Result<PlannedStep, Vec<String>> {
+    use super::joint_planner::Ompl;
+    use super::planner::PlanOptions;
+    if part >= scene.parts.len() || part >= grasps.len() {
+        return Err(vec![format!("no part {part}")]);
+    }
+    let ompl = Ompl { options: PlanOptions { planner: options.planner, time_limit: options.time_limit, resolution: options.resolution, simplify: true, seed: options.seed + 1, deadline: options.deadline } };
+    let c = Context { excluded: &[], scene, robot: robot.clone(), grasps, options, base: scene.robot.base, planner: &ompl };
+    let waiting: Vec<usize> = (0..scene.parts.len()).filter(|&i| i != part && !scene.parts[i].fixed).collect();
+    let placed: Vec<usize> = (0..scene.parts.len()).filter(|&i| scene.parts[i].fixed).collect();
+    let all: Vec<usize> = (0..grasps[part].grasps.len()).collect();
+    let request = Request { part, direction: Vec3::z(), insertion_distance: scene.planner.starting_offset, placed: &placed, waiting: &waiting, q_now: &robot.home, pick_grasps: &all, place_grasps: &all };
+    match plan_handover(&c, &request) {
+        (Some(step), _) => Ok(step),
+        (None, failures) => Err(failures.into_iter().map(|(giver, _, f)| format!("{giver} giving: {f}")).collect()),
     }
 }

@@ -224,7 +224,8 @@ fn read_step(s: &Value, k: usize, scene: &Scene, robot: &Robot) -> std::result::
     let span_of = |of: &str, kinds: &[&str], last: bool| {
         let mut found = spans.iter().filter(|g| g.kind.is_some_and(|kind| kinds.contains(&kind)) && g.arm.unwrap_or(arm) == of);
         let g = if last { found.last() } else { found.next() };
-        g.map(|g| (g.start, g.end)).ok_or_else(|| (field("segments"), format!("no {} segment of the {of} arm", kinds.join(" or "))))
+        let others: String = kinds.iter().skip(1).map(|k| format!(" (or {k})")).collect();
+        g.map(|g| (g.start, g.end)).ok_or_else(|| (field("segments"), format!("no {} segment{others} of the {of} arm", kinds.first().copied().unwrap_or("?"))))
     };
     let span = |kind: &str, last: bool| span_of(arm, &[kind], last);
     if let Some((j, g)) = spans.iter().enumerate().find(|(_, g)| g.arm.is_some_and(|a| robot.arm(a).is_none())) {
@@ -288,17 +289,27 @@ fn segment_spans(segments: &[Value], k: usize) -> std::result::Result<Vec<Span<'
 /// carried), inserts it, lets go, retreats, and the step ends.
 fn check_phases(t: &StepTiming) -> std::result::Result<(), String> {
     let order = [t.held.0, t.transfer.0, t.transfer.1, t.insert.0, t.insert.1, t.held.1, t.retreat.0, t.retreat.1, t.settled];
-    if order.windows(2).any(|w| w[0] > w[1] + TIME_TOLERANCE) {
+    if !increasing(&order) {
         return Err(format!(
             "phase times must increase: grasp {:.3} s, transfer {:.3}..{:.3} s, insert {:.3}..{:.3} s, release {:.3} s, retreat {:.3}..{:.3} s, settled {:.3} s",
             order[0], order[1], order[2], order[3], order[4], order[5], order[6], order[7], order[8]
         ));
     }
-    let sample = |time: f64| (time * SAMPLE_RATE).round();
-    if sample(t.transfer.1) <= sample(t.transfer.0) {
+    if !spans_a_sample(t.transfer) {
         return Err(format!("the transfer has no length ({:.3}..{:.3} s, not one sample at {SAMPLE_RATE} Hz): the part would be placed without being carried", t.transfer.0, t.transfer.1));
     }
     Ok(())
+}
+
+/// Whether `times` (s) never decrease (within [`TIME_TOLERANCE`]).
+fn increasing(times: &[f64]) -> bool {
+    times.windows(2).all(|w| w[0] <= w[1] + TIME_TOLERANCE)
+}
+
+/// Whether `span` (s) holds at least one sample at [`SAMPLE_RATE`].
+fn spans_a_sample(span: (f64, f64)) -> bool {
+    let sample = |time: f64| (time * SAMPLE_RATE).round();
+    sample(span.1) > sample(span.0)
 }
 
 /// A handover's phases in order: the giver grasps, passes the part to the
@@ -308,14 +319,13 @@ fn check_phases(t: &StepTiming) -> std::result::Result<(), String> {
 fn check_handover(t: &StepTiming) -> std::result::Result<(), String> {
     let Some(h) = &t.handover else { return Ok(()) };
     let order = [h.held.0, h.pass.0, h.pass.1, t.held.0, h.held.1, h.retreat.0, h.retreat.1, h.settled, t.transfer.0];
-    if order.windows(2).any(|w| w[0] > w[1] + TIME_TOLERANCE) {
+    if !increasing(&order) {
         return Err(format!(
             "handover phase times must increase: giver grasp {:.3} s, pass {:.3}..{:.3} s, taker regrasp {:.3} s, handoff {:.3} s, giver retreat {:.3}..{:.3} s, giver home {:.3} s, transfer {:.3} s",
             order[0], order[1], order[2], order[3], order[4], order[5], order[6], order[7], order[8]
         ));
     }
-    let sample = |time: f64| (time * SAMPLE_RATE).round();
-    if sample(h.pass.1) <= sample(h.pass.0) {
+    if !spans_a_sample(h.pass) {
         return Err(format!("the pass has no length ({:.3}..{:.3} s): the part would reach the handover pose without being carried", h.pass.0, h.pass.1));
     }
     Ok(())
