@@ -121,6 +121,22 @@ fn a_part_no_arm_can_carry_alone_is_handed_over_and_verifies_in_mujoco() {
         // The written plan replays.
         let replay = kumitate(&["simulate", dir.join("plan.json").to_str().expect("utf-8")]);
         assert!(replay.status.success(), "{mode}: replay: {}", String::from_utf8_lossy(&replay.stderr));
+        // A hand-edited handover is refused, naming the field.
+        let k = steps.iter().position(|s| s["part"] == "bar").expect("bar");
+        let original = std::fs::read_to_string(dir.join("plan.json")).expect("plan.json");
+        for (edit, field) in [("giver", format!("steps[{k}].handover.giver")), ("arm", format!("steps[{k}].segments[0].arm"))] {
+            let mut doc: Value = serde_json::from_str(&original).expect("json");
+            match edit {
+                "giver" => doc["steps"][k]["handover"]["giver"] = Value::from("right"),
+                _ => doc["steps"][k]["segments"][0]["arm"] = Value::from("middle"),
+            }
+            std::fs::write(dir.join("plan.json"), doc.to_string()).expect("write");
+            let out = kumitate(&["simulate", dir.join("plan.json").to_str().expect("utf-8")]);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{mode}: {edit}: {err}");
+            assert!(err.contains(&field), "{mode}: {edit}: {err}");
+        }
+        std::fs::write(dir.join("plan.json"), original).expect("write");
     }
     assert!(makespans[0] < makespans[1], "both arms at once ({} s) must be faster than one at a time ({} s)", makespans[0], makespans[1]);
 }

@@ -288,22 +288,22 @@ fn segment_spans(segments: &[Value], k: usize) -> std::result::Result<Vec<Span<'
 /// least one sample: a transfer of no time would place a part it never
 /// carried), inserts it, lets go, retreats, and the step ends.
 fn check_phases(t: &StepTiming) -> std::result::Result<(), String> {
-    let order = [t.held.0, t.transfer.0, t.transfer.1, t.insert.0, t.insert.1, t.held.1, t.retreat.0, t.retreat.1, t.settled];
-    if !increasing(&order) {
-        return Err(format!(
-            "phase times must increase: grasp {:.3} s, transfer {:.3}..{:.3} s, insert {:.3}..{:.3} s, release {:.3} s, retreat {:.3}..{:.3} s, settled {:.3} s",
-            order[0], order[1], order[2], order[3], order[4], order[5], order[6], order[7], order[8]
-        ));
-    }
+    let order = [("grasp", t.held.0), ("transfer", t.transfer.0), ("transfer end", t.transfer.1), ("insert", t.insert.0), ("insert end", t.insert.1), ("release", t.held.1), ("retreat", t.retreat.0), ("retreat end", t.retreat.1), ("settled", t.settled)];
+    in_order("phase", &order)?;
     if !spans_a_sample(t.transfer) {
         return Err(format!("the transfer has no length ({:.3}..{:.3} s, not one sample at {SAMPLE_RATE} Hz): the part would be placed without being carried", t.transfer.0, t.transfer.1));
     }
     Ok(())
 }
 
-/// Whether `times` (s) never decrease (within [`TIME_TOLERANCE`]).
-fn increasing(times: &[f64]) -> bool {
-    times.windows(2).all(|w| w[0] <= w[1] + TIME_TOLERANCE)
+/// `Err` naming every time of `order` (label, s) unless they never
+/// decrease (within [`TIME_TOLERANCE`]); `what` names the phases.
+fn in_order(what: &str, order: &[(&str, f64)]) -> std::result::Result<(), String> {
+    if order.windows(2).all(|w| w[0].1 <= w[1].1 + TIME_TOLERANCE) {
+        return Ok(());
+    }
+    let times: Vec<String> = order.iter().map(|(label, t)| format!("{label} {t:.3} s")).collect();
+    Err(format!("{what} times must increase: {}", times.join(", ")))
 }
 
 /// Whether `span` (s) holds at least one sample at [`SAMPLE_RATE`].
@@ -318,13 +318,8 @@ fn spans_a_sample(span: (f64, f64)) -> bool {
 /// the part off.
 fn check_handover(t: &StepTiming) -> std::result::Result<(), String> {
     let Some(h) = &t.handover else { return Ok(()) };
-    let order = [h.held.0, h.pass.0, h.pass.1, t.held.0, h.held.1, h.retreat.0, h.retreat.1, h.settled, t.transfer.0];
-    if !increasing(&order) {
-        return Err(format!(
-            "handover phase times must increase: giver grasp {:.3} s, pass {:.3}..{:.3} s, taker regrasp {:.3} s, handoff {:.3} s, giver retreat {:.3}..{:.3} s, giver home {:.3} s, transfer {:.3} s",
-            order[0], order[1], order[2], order[3], order[4], order[5], order[6], order[7], order[8]
-        ));
-    }
+    let order = [("giver grasp", h.held.0), ("pass", h.pass.0), ("pass end", h.pass.1), ("taker regrasp", t.held.0), ("handoff", h.held.1), ("giver retreat", h.retreat.0), ("giver retreat end", h.retreat.1), ("giver home", h.settled), ("transfer", t.transfer.0)];
+    in_order("handover phase", &order)?;
     if !spans_a_sample(h.pass) {
         return Err(format!("the pass has no length ({:.3}..{:.3} s): the part would reach the handover pose without being carried", h.pass.0, h.pass.1));
     }
