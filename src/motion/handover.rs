@@ -29,6 +29,10 @@ use crate::robot::Arm;
 
 type Outcome<T> = std::result::Result<T, StepFailure>;
 
+/// A failed candidate: the giver's arm (empty when none was chosen), its
+/// grasp when one was, and why.
+pub(super) type Tried = (String, Option<usize>, StepFailure);
+
 /// Grasps kept per role (the giver's at the pick, the taker's at the goal)
 /// and bucket after their IK screening: a bucket is an approach direction
 /// (the nearest of the part frame's six axes) and a third of the part along
@@ -122,7 +126,7 @@ impl Role<'_> {
 /// Plans the handover step of `req`: the giver on the part's side first.
 /// The failures of the candidates tried come back with the giver's name and
 /// grasp, for plan.json's fallbacks.
-pub(super) fn plan_handover(c: &Context, req: &Request) -> (Option<PlannedStep>, Vec<(String, Option<usize>, StepFailure)>) {
+pub(super) fn plan_handover(c: &Context, req: &Request) -> (Option<PlannedStep>, Vec<Tried>) {
     let mut failures = Vec::new();
     if c.robot.arms.len() != 2 {
         failures.push((String::new(), None, StepFailure::NoHandover { reason: "the robot does not have two arms".into() }));
