@@ -36,3 +36,4 @@ mod bench_log;
 mod native_errors;
 mod fixed_parts;
 mod settle;
+mod handover;
