@@ -22,6 +22,7 @@ fn main() {
     cxx_build::bridges(["src/motion/ffi.rs", "src/sim/ffi.rs"])
         .file("cpp/ompl_bridge.cc")
         .file("cpp/mujoco_bridge.cc")
+        .file("cpp/pad_contacts.cc")
         .include("cpp")
         .include(ompl_include)
         .include(eigen_include)
@@ -42,6 +43,8 @@ fn main() {
         "cpp/ompl_bridge.cc",
         "cpp/mujoco_bridge.h",
         "cpp/mujoco_bridge.cc",
+        "cpp/pad_contacts.h",
+        "cpp/pad_contacts.cc",
         "src/motion/ffi.rs",
         "src/sim/ffi.rs",
     ] {

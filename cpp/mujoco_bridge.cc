@@ -1,4 +1,5 @@
 #include "mujoco_bridge.h"
+#include "pad_contacts.h"
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
@@ -112,6 +113,7 @@ void install_handlers() {
     mju_user_error = on_mujoco_error;
     mju_user_warning = ignore_mujoco_warning;
   });
+  install_pad_contacts();
 }
 
 // Runs `body` with this thread's jump target set to a frame here. Returns true

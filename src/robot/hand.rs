@@ -23,6 +23,10 @@ pub struct HandBoxGeometry {
     pub half_extents: Vec3,
 }
 
+/// The index of the pad among a finger link's shapes (the finger's linkage
+/// first, then its pad): the MJCF writer marks that geom as a pad.
+pub const PAD_SHAPE: usize = 1;
+
 /// What a robot needs of a parallel-jaw hand, m.
 #[derive(Debug, Clone, Copy)]
 pub struct HandGeometry {
@@ -78,6 +82,7 @@ impl Robot {
                 self.model.joints[j].origin = tcp_pose;
                 self.model.joints[j].lower = 0.0;
                 self.model.joints[j].upper = 0.5 * hand.stroke;
+                // The pad at PAD_SHAPE.
                 self.model.links[child].shapes = vec![shape(&hand.finger, side), shape(&hand.pad, side)];
             }
         }

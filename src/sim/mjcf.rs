@@ -32,6 +32,14 @@ pub const FINGER_DAMPING: f64 = 40.0;
 /// hand). At 0.3 kg they stay within 0.05 mm of the surface (0.1 to 1 kg
 /// all hold the base; 0.3 lands the switch's button nearest its goal).
 pub const FINGER_ARMATURE: f64 = 0.3;
+/// The suffix of a finger pad's geom name: MuJoCo's box-box contacts of a
+/// pad take the pad's face normal (cpp/pad_contacts.h, which matches on it).
+/// A box contact picks the axis of least overlap as its normal, so a pad
+/// sunk 0.05-0.3 mm into a part got, at every one of the part's inner boxes
+/// ending within that depth of the pad's edge, a normal along the held face:
+/// the plumber's block's bearing slid 9 mm along the pads in its transfer,
+/// pushed by such contacts (up to 700 N) on a 0.58 mm slab of its staircase.
+pub const PAD_SUFFIX: &str = "_pad";
 /// Finger force limit, N.
 pub const FINGER_FORCE: f64 = 20.0;
 
@@ -175,7 +183,10 @@ fn link_geoms(robot: &Robot, link: usize, pad: &str, assets: &mut String, out: &
     for (k, (pose, shape)) in l.shapes.iter().enumerate() {
         if let Some(b) = shape.as_shape::<Cuboid>() {
             let h = b.half_extents;
-            let _ = writeln!(out, r#"{pad}<geom type="box" size="{} {} {}" {} {class}/>"#, h.x, h.y, h.z, pose_attrs(pose));
+            // A finger's pad is named as one: its contacts with boxes take the
+            // pad's face normal (cpp/pad_contacts.h).
+            let name = if is_finger && k == crate::robot::hand::PAD_SHAPE { format!(r#"name="{}{PAD_SUFFIX}" "#, l.name) } else { String::new() };
+            let _ = writeln!(out, r#"{pad}<geom {name}type="box" size="{} {} {}" {} {class}/>"#, h.x, h.y, h.z, pose_attrs(pose));
         } else if let Some(c) = shape.as_shape::<Cylinder>() {
             // parry's cylinders run along y, MuJoCo's along z.
             let p = pose * Pose::from_parts(Default::default(), Rotation::from_axis_angle(&Vec3::x_axis(), -std::f64::consts::FRAC_PI_2));
