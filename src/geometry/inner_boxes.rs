@@ -13,15 +13,17 @@
 
 use super::mesh::TriangleMesh;
 use super::orthogonal::OrthogonalSolid;
+use super::outside_cells::OutsideCells;
 use crate::math::{na, Point3, Vec3};
 
 /// Most grid cells built for one solid; a finer `cell` is coarsened to stay within it.
 pub const MAX_CELLS: usize = 3_000_000;
 
 /// The filled cells of the refined face-plane grid of `surface` (closed,
-/// outward-wound), `inside` deciding whether a point is in the solid. `cell`
-/// is the longest cell edge wanted, m.
-pub fn inner_grid(surface: &TriangleMesh, inside: impl Fn(&Point3) -> bool, cell: f64) -> OrthogonalSolid {
+/// outward-wound), `inside` deciding whether a point is in the solid, and the
+/// grid's outside cells (for fast point queries, [`OutsideCells`]). `cell` is
+/// the longest cell edge wanted, m.
+pub fn inner_grid(surface: &TriangleMesh, inside: impl Fn(&Point3) -> bool, cell: f64) -> (OrthogonalSolid, OutsideCells) {
     let aabb = surface.aabb();
     let scale = aabb.extents().max();
     let faces = aligned_face_planes(surface, scale);
@@ -84,7 +86,8 @@ pub fn inner_grid(surface: &TriangleMesh, inside: impl Fn(&Point3) -> bool, cell
             }
         }
     }
-    OrthogonalSolid::from_grid(planes, filled)
+    let outside = OutsideCells::new(planes.clone(), &crossed, &filled, hair);
+    (OrthogonalSolid::from_grid(planes, filled), outside)
 }
 
 fn mid(planes: &[f64], i: usize) -> f64 {

@@ -11,6 +11,7 @@ pub mod io;
 pub mod mass;
 pub mod mesh;
 pub mod orthogonal;
+pub(crate) mod outside_cells;
 pub mod piece_quality;
 pub(crate) mod planar;
 pub(crate) mod proximity;

@@ -16,12 +16,33 @@ use parry3d_f64::shape::Shape;
 /// How deep `p` (solid frame) lies inside `solid`: its distance to the surface
 /// when inside, 0 when outside or on the surface.
 pub fn depth_inside(solid: &Solid, p: &Point3) -> f64 {
-    if !solid.aabb.contains_local_point(p) {
+    if !solid.aabb.contains_local_point(p) || solid.outside.as_ref().is_some_and(|o| o.contains(p)) {
         return 0.0;
     }
     // The located projection honours the pseudo-normals in `is_inside`; the
     // plain TriMesh projection does not (see `Solid::contains_local`).
     let (projection, _) = solid.query_mesh.project_local_point_and_get_location(p, false);
+    if projection.is_inside {
+        (projection.point - p).norm()
+    } else {
+        0.0
+    }
+}
+
+/// [`depth_inside`] given an upper bound on `p`'s distance to the surface (m;
+/// the nearest surface point of a point nearby plus the distance between
+/// them): the mesh's nearest-triangle search prunes what lies beyond it. The
+/// answer is the same as without the bound (the search finds the same nearest
+/// triangle); when the bound is too small, the search finds nothing within it
+/// and runs again without it.
+pub fn depth_inside_within(solid: &Solid, p: &Point3, bound: f64) -> f64 {
+    if !solid.aabb.contains_local_point(p) || solid.outside.as_ref().is_some_and(|o| o.contains(p)) {
+        return 0.0;
+    }
+    let (projection, _) = match solid.query_mesh.project_local_point_and_get_location_with_max_dist(p, false, bound) {
+        Some(found) => found,
+        None => solid.query_mesh.project_local_point_and_get_location(p, false),
+    };
     if projection.is_inside {
         (projection.point - p).norm()
     } else {

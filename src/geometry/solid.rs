@@ -5,6 +5,7 @@
 use super::mass::{mass_properties, MassProperties};
 use super::mesh::TriangleMesh;
 use super::orthogonal::OrthogonalSolid;
+use super::outside_cells::OutsideCells;
 use crate::math::{Point3, Pose};
 use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::shape::{SharedShape, TriMesh};
@@ -54,6 +55,9 @@ pub struct Solid {
     pub unit_mass: MassProperties,
     /// Bounding box of the surface.
     pub aabb: Aabb,
+    /// Grid cells known to lie outside the solid (from the inner boxes' grid;
+    /// none for exact boxes): point queries there need no mesh projection.
+    pub(crate) outside: Option<OutsideCells>,
 }
 
 impl std::fmt::Debug for Solid {
@@ -97,10 +101,11 @@ impl Solid {
         let orthogonal = OrthogonalSolid::from_mesh(&surface, |p| contains(&query_mesh, p))
             .filter(|o| (o.volume() - unit_mass.volume).abs() <= 1e-6 * unit_mass.volume);
         let (pieces, decomposition) = match orthogonal {
-            Some(o) => (box_pieces(&o), Decomposition::ExactBoxes),
+            Some(o) => ((box_pieces(&o), None), Decomposition::ExactBoxes),
             None => (inner_pieces(&surface, &query_mesh, cell)?, Decomposition::InnerBoxes),
         };
-        Ok(Solid { aabb: surface.aabb(), surface, query_mesh, pieces, decomposition, unit_mass })
+        let (pieces, outside) = pieces;
+        Ok(Solid { aabb: surface.aabb(), surface, query_mesh, pieces, decomposition, unit_mass, outside })
     }
 
     /// Builds a solid from an orthogonal solid (a polycube): its exact surface and boxes.
@@ -109,7 +114,7 @@ impl Solid {
         surface.check_closed_manifold()?;
         let unit_mass = mass_properties(&surface, 1.0);
         let query_mesh = surface.to_parry()?;
-        Ok(Solid { aabb: surface.aabb(), pieces: box_pieces(solid), surface, query_mesh, decomposition: Decomposition::ExactBoxes, unit_mass })
+        Ok(Solid { aabb: surface.aabb(), pieces: box_pieces(solid), surface, query_mesh, decomposition: Decomposition::ExactBoxes, unit_mass, outside: None })
     }
 
     /// Whether a point given in the solid's frame lies inside it.
@@ -168,13 +173,14 @@ fn boxes_as_pieces(boxes: Vec<Aabb>) -> Vec<ConvexPiece> {
         .collect()
 }
 
-/// Inner boxes on cells at most `cell` long; a part too thin for that grid gets
-/// a finer one (up to 8 times finer).
-fn inner_pieces(surface: &TriangleMesh, query_mesh: &TriMesh, cell: f64) -> Result<Vec<ConvexPiece>, String> {
+/// Inner boxes on cells at most `cell` long, and the grid's outside cells; a
+/// part too thin for that grid gets a finer one (up to 8 times finer).
+fn inner_pieces(surface: &TriangleMesh, query_mesh: &TriMesh, cell: f64) -> Result<(Vec<ConvexPiece>, Option<OutsideCells>), String> {
     for refinement in [1.0, 2.0, 4.0, 8.0] {
-        let pieces = boxes_as_pieces(super::inner_boxes::inner_grid(surface, |p| contains(query_mesh, p), cell / refinement).fewest_boxes());
+        let (boxes, outside) = super::inner_boxes::inner_grid(surface, |p| contains(query_mesh, p), cell / refinement);
+        let pieces = boxes_as_pieces(boxes.fewest_boxes());
         if !pieces.is_empty() {
-            return Ok(pieces);
+            return Ok((pieces, Some(outside)));
         }
     }
     Err(format!("no box of a {:.3} mm physics grid lies inside the solid: it is thinner than that everywhere", cell * 1e3 / 8.0))

@@ -10,7 +10,7 @@
 //! would fill holes): see [`mesh_sweep`]. In both, "touching" is a penetration of
 //! at most the tolerance, so a part may slide along a face it rests on.
 
-use super::proximity::{crossings, depth_inside};
+use super::proximity::{crossings, depth_inside_within};
 use super::solid::{ConvexPiece, Decomposition, Solid};
 use crate::math::{Point3, Pose, Vec3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
@@ -143,6 +143,9 @@ fn points_through(moving: &Solid, start: &Pose, direction: &Vec3, length: f64, f
     let spacing = sample_spacing(moving, tolerance);
     let resolution = 0.05 * tolerance;
     let shallow = 0.01 * tolerance;
+    // Rounding in a crossing's place and in a depth, far above f64's and far
+    // below any depth that matters: bounds on distances carry it.
+    let slack = 1e-9 * (fixed.aabb.extents().max() + length);
     let mesh = &moving.surface;
     let mut deepest: Option<(f64, f64)> = None;
     let mut floor = tolerance;
@@ -153,12 +156,25 @@ fn points_through(moving: &Solid, start: &Pose, direction: &Vec3, length: f64, f
             continue;
         }
         for p in triangle_samples(&corners, spacing) {
-            let depth_at = |s: f64| depth_inside(fixed, &(p + d * s));
+            // The depth at s along the line, given a bound on the distance to the surface there.
+            let depth_at = |s: f64, bound: f64| depth_inside_within(fixed, &(p + d * s), bound);
             let mut cuts = vec![0.0];
             cuts.extend(crossings(fixed, &p, &d, length).into_iter().filter(|&s| s > 0.0 && s < length));
             cuts.push(length);
-            for w in cuts.windows(2) {
-                let (a, b) = (w[0], w[1]);
+            let last = cuts.len() - 1;
+            // A bound on the distance to the surface at s in window w: the inner
+            // cuts are crossings, points on the surface (up to rounding: `slack`).
+            let bound_in = |w: usize, s: f64| {
+                let before = if w > 0 { s - cuts[w] } else { f64::INFINITY };
+                let after = if w + 1 < last { cuts[w + 1] - s } else { f64::INFINITY };
+                before.min(after) + slack
+            };
+            // Depths at the cuts, computed when first needed. A crossing's depth is
+            // at most its distance to the triangle crossed (rounding, far below
+            // `shallow`), so the test for a window outside needs no query there.
+            let mut at_cut: Vec<Option<f64>> = vec![None; cuts.len()];
+            for w in 0..last {
+                let (a, b) = (cuts[w], cuts[w + 1]);
                 // Between two crossings the point is wholly inside or outside.
                 if b - a <= 2.0 * floor && a > 0.0 && b < length {
                     continue; // both ends on the surface: no point deeper than half the chord
@@ -166,11 +182,14 @@ fn points_through(moving: &Solid, start: &Pose, direction: &Vec3, length: f64, f
                 // Outside, or sliding along a face: shallow at both ends and in the
                 // middle. Between crossings the point cannot go deeper without a
                 // crossing of another face, which would have cut the window.
-                let (fa, fb) = (depth_at(a), depth_at(b));
-                if fa <= shallow && fb <= shallow && depth_at(0.5 * (a + b)) <= shallow {
+                let mut depth_of = |c: usize| *at_cut[c].get_or_insert_with(|| depth_at(cuts[c], if c == 0 { bound_in(0, 0.0) } else { bound_in(c - 1, cuts[c]) }));
+                let shallow_end = |c: usize, depth_of: &mut dyn FnMut(usize) -> f64| (c != 0 && c != last) || depth_of(c) <= shallow;
+                let m = 0.5 * (a + b);
+                if shallow_end(w, &mut depth_of) && shallow_end(w + 1, &mut depth_of) && depth_at(m, bound_in(w, m)) <= shallow {
                     continue;
                 }
-                if let Some(found) = deepest_on(&depth_at, a, fa, b, fb, floor, resolution) {
+                let (fa, fb) = (depth_of(w), depth_of(w + 1));
+                if let Some(found) = deepest_on(&depth_at, a, fa, b, fb, floor, resolution, slack) {
                     floor = found.0;
                     deepest = Some(found);
                 }
@@ -182,8 +201,12 @@ fn points_through(moving: &Solid, start: &Pose, direction: &Vec3, length: f64, f
 
 /// The largest value above `floor` of a 1-Lipschitz function on [a, b], given
 /// its ends, by branch and bound (intervals shorter than `resolution` are not
-/// split): (value, where).
-fn deepest_on(f: &dyn Fn(f64) -> f64, a: f64, fa: f64, b: f64, fb: f64, floor: f64, resolution: f64) -> Option<(f64, f64)> {
+/// split): (value, where). `f` takes a bound on the distance to the surface
+/// at its argument, which the ends' values give inside the solid (plus
+/// `slack`; see [`depth_inside_within`]: a wrong bound costs time, not the
+/// answer).
+#[allow(clippy::too_many_arguments)]
+fn deepest_on(f: &dyn Fn(f64, f64) -> f64, a: f64, fa: f64, b: f64, fb: f64, floor: f64, resolution: f64, slack: f64) -> Option<(f64, f64)> {
     let mut best: Option<(f64, f64)> = None;
     let mut level = floor;
     for (v, s) in [(fa, a), (fb, b)] {
@@ -198,7 +221,7 @@ fn deepest_on(f: &dyn Fn(f64) -> f64, a: f64, fa: f64, b: f64, fb: f64, floor: f
             continue;
         }
         let m = 0.5 * (a + b);
-        let fm = f(m);
+        let fm = f(m, (fa + (m - a)).min(fb + (b - m)) + slack);
         if fm > level {
             level = fm;
             best = Some((fm, m));
@@ -277,4 +300,100 @@ pub fn signed_distance(pose_a: &Pose, a: &ConvexPiece, pose_b: &Pose, b: &Convex
 /// The world-frame bounding box of a piece of a solid at `pose`.
 pub fn piece_aabb(piece: &ConvexPiece, pose: &Pose) -> Aabb {
     piece.aabb.transform_by(pose)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::proximity::depth_inside;
+
+    /// [`points_through`] as it was before its shortcuts (every window's ends
+    /// and middle projected on the mesh, no outside cells): the reference the
+    /// fast version must match exactly.
+    fn reference_points_through(moving: &Solid, start: &Pose, direction: &Vec3, length: f64, fixed: &Solid, fixed_pose: &Pose, tolerance: f64) -> Option<(f64, f64)> {
+        let mut fixed = fixed.clone();
+        fixed.outside = None;
+        let fixed = &fixed;
+        let to_fixed = fixed_pose.inv_mul(start);
+        let d = fixed_pose.rotation.inverse() * direction;
+        let reach = fixed.aabb.loosened(tolerance);
+        let spacing = sample_spacing(moving, tolerance);
+        let (resolution, shallow) = (0.05 * tolerance, 0.01 * tolerance);
+        let mut deepest: Option<(f64, f64)> = None;
+        let mut floor = tolerance;
+        for t in 0..moving.surface.triangles.len() {
+            let corners = moving.surface.corners(t).map(|p| to_fixed * p);
+            let swept = Aabb::from_points(corners.iter().copied().chain(corners.iter().map(|p| p + d * length))).loosened(tolerance);
+            if !swept.intersects(&reach) || fixed.query_mesh.bvh().intersect_aabb(&swept).next().is_none() {
+                continue;
+            }
+            for p in triangle_samples(&corners, spacing) {
+                let depth_at = |s: f64| depth_inside(fixed, &(p + d * s));
+                let unbounded = |s: f64, _: f64| depth_at(s);
+                let mut cuts = vec![0.0];
+                cuts.extend(crossings(fixed, &p, &d, length).into_iter().filter(|&s| s > 0.0 && s < length));
+                cuts.push(length);
+                for w in cuts.windows(2) {
+                    let (a, b) = (w[0], w[1]);
+                    if b - a <= 2.0 * floor && a > 0.0 && b < length {
+                        continue;
+                    }
+                    let (fa, fb) = (depth_at(a), depth_at(b));
+                    if fa <= shallow && fb <= shallow && depth_at(0.5 * (a + b)) <= shallow {
+                        continue;
+                    }
+                    if let Some(found) = deepest_on(&unbounded, a, fa, b, fb, floor, resolution, 0.0) {
+                        floor = found.0;
+                        deepest = Some(found);
+                    }
+                }
+            }
+        }
+        deepest
+    }
+
+    /// The named parts of a real assembly, each swept from the assembled pose
+    /// against every other part along the axes and an oblique direction over
+    /// its clearing distance and the starting offset: the fast mesh sweep
+    /// gives exactly the reference's answers (depth and place), hits and
+    /// misses alike.
+    fn same_verdicts_as_the_reference(scene: &str, moving: &[&str], min_hits: usize) {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(scene);
+        let scene = crate::scene::load(&path).expect("the scene loads");
+        let tolerance = scene.planner.contact_tolerance;
+        let directions = [Vec3::z(), -Vec3::z(), Vec3::x(), Vec3::y(), Vec3::new(1.0, 1.0, 1.0).normalize()];
+        let (mut hits, mut misses) = (0, 0);
+        for (j, part) in scene.parts.iter().enumerate().filter(|(_, p)| moving.contains(&p.name.as_str())) {
+            for (_, other) in scene.parts.iter().enumerate().filter(|&(i, _)| i != j) {
+                for d in &directions {
+                    let clearing = super::super::clearing::clearing_distance(&part.solid, &part.goal, d, &other.solid, &other.goal, tolerance);
+                    let length = clearing + scene.planner.starting_offset;
+                    let fast = mesh_sweep(&part.solid, &part.goal, d, length, &other.solid, &other.goal, tolerance);
+                    let forwards = reference_points_through(&part.solid, &part.goal, d, length, &other.solid, &other.goal, tolerance);
+                    let backwards = reference_points_through(&other.solid, &other.goal, &-d, length, &part.solid, &part.goal, tolerance);
+                    let reference = match (forwards, backwards) {
+                        (Some(a), Some(b)) => Some(if a.0 >= b.0 { a } else { b }),
+                        (a, b) => a.or(b),
+                    };
+                    assert_eq!(fast, reference, "{} along {d:?} against {}", part.name, other.name);
+                    if fast.is_some() {
+                        hits += 1;
+                    } else {
+                        misses += 1;
+                    }
+                }
+            }
+        }
+        assert!(hits >= min_hits && misses > 0, "{hits} hits, {misses} misses: the sample must hold both");
+    }
+
+    #[test]
+    fn the_fast_mesh_sweep_matches_the_reference_on_the_plumbers_block() {
+        same_verdicts_as_the_reference("scenes/realcad/plumbers_block.toml", &["bolt_left"], 5);
+    }
+
+    #[test]
+    fn the_fast_mesh_sweep_matches_the_reference_on_the_beam() {
+        same_verdicts_as_the_reference("scenes/realcad/beam.toml", &["post_left"], 4);
+    }
 }
