@@ -395,6 +395,32 @@ fn the_real_beam_plans_end_to_end_and_verifies_in_simulation() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Fabrica's plumber's block (scenes/realcad/plumbers_block.toml) end to end:
+/// an order that respects its precedence (the base first, the bearing into its
+/// seat before the cap over it, the bolts through the cap after it) and every
+/// step verified in MuJoCo with friction grasps within 2 mm and 2 degrees.
+/// Ignored until it holds: the bearing (held across its 80 mm length near its
+/// rim) slides 20 mm or more along the pads during its transfer and is lost
+/// (docs/geometry.md, "What physics makes of them"); run it with `--ignored`.
+#[test]
+#[ignore = "the bearing slides out of the hand during its transfer (docs/geometry.md)"]
+fn the_real_plumbers_block_plans_end_to_end_and_verifies_in_simulation() {
+    let dir = out_dir("realcad-plumbers-block");
+    let out = kumitate(&["plan", "scenes/realcad/plumbers_block.toml", "-o", dir.to_str().unwrap(), "--quiet"]);
+    let plan: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
+    let order: Vec<&str> = array(&plan, "order").iter().map(|v| v.as_str().unwrap()).collect();
+    let at = |name: &str| order.iter().position(|p| *p == name).unwrap_or_else(|| panic!("{name} not in {order:?}"));
+    assert_eq!(order[0], "base", "{order:?}");
+    assert!(at("bearing") < at("cap") && at("cap") < at("bolt_left") && at("cap") < at("bolt_right"), "against the precedence: {order:?}");
+    assert!(out.status.success(), "exit {:?}\n{}\n{}", out.status.code(), String::from_utf8_lossy(&out.stderr), plan["simulation"]);
+    assert_eq!(plan["simulation"]["grasp_model"], "friction");
+    for step in array(&plan["simulation"], "steps") {
+        assert!(step["position_error_mm"].as_f64().unwrap() <= 2.0, "{step}");
+        assert!(step["orientation_error_deg"].as_f64().unwrap() <= 2.0, "{step}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A 100 mm cube on a slab: wider than the 85 mm hand opens, so with the
 /// bundled hand no grasp exists and no order is feasible; a scene that names
 /// the bundled 140 mm hand (`robot.gripper`) gets it mounted on both arms and

@@ -226,3 +226,31 @@ fn offscreen_rendering_draws_the_scene() {
     assert!(reds > 2000 && reds < 320 * 240 / 2, "{reds} red pixels");
     std::fs::write(std::env::temp_dir().join("kumitate-render-test.png"), kumitate::output::image::png(320, 240, &rgb)).expect("png");
 }
+
+/// A pad (a box whose geom name ends in `_pad`, as src/sim/mjcf.rs names a
+/// finger's) pressing 0.5 mm into a slab 0.58 mm thick that its edge cuts
+/// 0.3 mm from the slab's side: the slab is pushed out across the pad's face,
+/// not along it. The same box under another name gets MuJoCo's own box-box
+/// contact, whose normal is the axis of least overlap: along the face (the
+/// contacts that pushed the plumber's block's bearing along the pads).
+#[test]
+fn a_finger_pad_pushes_a_thin_slab_across_its_face_not_along_it() {
+    let wrench = |pad: &str| {
+        let mjcf = format!(
+            r#"<mujoco><option gravity="0 0 0" timestep="0.0025" cone="elliptic" solver="Newton"/><worldbody>
+  <geom name="{pad}" type="box" size="0.011 0.003175 0.01875" pos="0 0 0"/>
+  <body name="slab" pos="0.01099 0.0032 0"><freejoint/>
+    <geom type="box" size="0.00029 0.0005 0.01" pos="0 -0.000025 0" mass="0.01"/>
+  </body></worldbody></mujoco>"#
+        );
+        let mut sim = kumitate::sim::Simulation::from_mjcf(&mjcf).expect("the model loads");
+        sim.step(&[], 1, false).expect("a step");
+        sim.body_wrench("slab", &[]).expect("the slab's contact wrench").force
+    };
+    let pad = wrench("l_finger_left_pad");
+    // Across the face; what little acts along it is friction (the push, off
+    // the slab's centre, turns it).
+    assert!(pad.y > 0.0 && pad.x.abs() < 0.1 * pad.y && pad.z.abs() < 0.1 * pad.y, "pad contact: {pad:?}");
+    let plain = wrench("l_finger_left_box");
+    assert!(plain.x.abs() > plain.y.abs(), "MuJoCo's own box-box contact pushes along the face: {plain:?}");
+}
