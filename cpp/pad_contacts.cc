@@ -67,16 +67,16 @@ int clip(const FacePoint* in, int n, FacePoint* out, int xy, mjtNum sign, mjtNum
   return count;
 }
 
-// A box pressed by a finger pad (a box too). When the part's box reaches into
+// An inner box of a part pressed by a finger pad (a box). When the part's box reaches into
 // the pad less than half the pad's thickness, the pad touches it with its
 // face: every face of the part's box that faces the pad, clipped to the pad's
 // face rectangle, gives a contact at each corner of the clipped polygon that
 // lies within `margin` of the face, with the pad's face normal and the
 // corner's height as distance. Deeper pairs (a part's box beside the pad, or
-// through it) and pairs without a pad go to MuJoCo's own function.
+// through it), exact boxes and pairs without a pad go to MuJoCo's own function.
 int pad_box(const mjModel* m, const mjData* d, mjContact* con, int g1, int g2, mjtNum margin) {
   const bool pad1 = is_pad(m, g1);
-  if (pad1 == is_pad(m, g2)) return mujoco_box_box(m, d, con, g1, g2, margin);
+  if (pad1 == is_pad(m, g2) || m->geom_group[pad1 ? g2 : g1] != kInnerBoxGroup) return mujoco_box_box(m, d, con, g1, g2, margin);
   const Box pad = box_of(m, d, pad1 ? g1 : g2);
   const Box part = box_of(m, d, pad1 ? g2 : g1);
   // The pad's face: across its thinnest axis, on the part's side.

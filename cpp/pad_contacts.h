@@ -17,6 +17,11 @@ namespace kumitate {
 // writes it on the pad box of every finger).
 constexpr const char* kPadSuffix = "_pad";
 
+// The MuJoCo geom group of a part's inner boxes (src/sim/mjcf.rs): the pad
+// model applies to them only. Exact boxes (polycubes, orthogonal meshes) end
+// where the part's faces end, and keep MuJoCo's box-box contacts.
+constexpr int kInnerBoxGroup = 1;
+
 // Installs the pad-aware box-box collision function in MuJoCo's collision
 // table, once per process (later calls do nothing). Pairs without a pad keep
 // MuJoCo's own function.

@@ -228,7 +228,8 @@ fn offscreen_rendering_draws_the_scene() {
 }
 
 /// A pad (a box whose geom name ends in `_pad`, as src/sim/mjcf.rs names a
-/// finger's) pressing 0.5 mm into a slab 0.58 mm thick that its edge cuts
+/// finger's) pressing 0.5 mm into an inner box (geom group 1), a slab 0.58 mm
+/// thick that its edge cuts
 /// 0.3 mm from the slab's side: the slab is pushed out across the pad's face,
 /// not along it. The same box under another name gets MuJoCo's own box-box
 /// contact, whose normal is the axis of least overlap: along the face (the
@@ -240,7 +241,7 @@ fn a_finger_pad_pushes_a_thin_slab_across_its_face_not_along_it() {
             r#"<mujoco><option gravity="0 0 0" timestep="0.0025" cone="elliptic" solver="Newton"/><worldbody>
   <geom name="{pad}" type="box" size="0.011 0.003175 0.01875" pos="0 0 0"/>
   <body name="slab" pos="0.01099 0.0032 0"><freejoint/>
-    <geom type="box" size="0.00029 0.0005 0.01" pos="0 -0.000025 0" mass="0.01"/>
+    <geom type="box" group="1" size="0.00029 0.0005 0.01" pos="0 -0.000025 0" mass="0.01"/>
   </body></worldbody></mujoco>"#
         );
         let mut sim = kumitate::sim::Simulation::from_mjcf(&mjcf).expect("the model loads");

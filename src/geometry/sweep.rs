@@ -352,30 +352,42 @@ mod tests {
         deepest
     }
 
-    /// The named parts of a real assembly, each swept from the assembled pose
-    /// against every other part along the axes and an oblique direction over
-    /// its clearing distance and the starting offset: the fast mesh sweep
-    /// gives exactly the reference's answers (depth and place), hits and
-    /// misses alike.
-    fn same_verdicts_as_the_reference(scene: &str, moving: &[&str], min_hits: usize) {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(scene);
-        let scene = crate::scene::load(&path).expect("the scene loads");
-        let tolerance = scene.planner.contact_tolerance;
+    /// A real assembly's parts (scenes/realcad/<assembly>/<file>.obj, in
+    /// centimetres, all at their assembled poses), built as its scene builds
+    /// them: cells of the inner boxes within the contact tolerance.
+    fn real_parts(assembly: &str, files: &[&str], tolerance: f64) -> Vec<Solid> {
+        let folder = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/realcad").join(assembly);
+        files
+            .iter()
+            .map(|f| {
+                let mesh = crate::geometry::io::read_mesh(&folder.join(format!("{f}.obj"))).expect("the mesh reads").scaled(0.01);
+                Solid::from_mesh_within(mesh, tolerance / 3f64.sqrt()).expect("a solid")
+            })
+            .collect()
+    }
+
+    /// The parts `moving` (indices into `parts`), each swept from the
+    /// assembled pose against every other part along the axes and an oblique
+    /// direction over its clearing distance and the starting offset: the fast
+    /// mesh sweep gives exactly the reference's answers (depth and place),
+    /// hits and misses alike.
+    fn same_verdicts_as_the_reference(parts: &[Solid], moving: &[usize], tolerance: f64, offset: f64, min_hits: usize) {
+        let at = Pose::identity();
         let directions = [Vec3::z(), -Vec3::z(), Vec3::x(), Vec3::y(), Vec3::new(1.0, 1.0, 1.0).normalize()];
         let (mut hits, mut misses) = (0, 0);
-        for (j, part) in scene.parts.iter().enumerate().filter(|(_, p)| moving.contains(&p.name.as_str())) {
-            for (_, other) in scene.parts.iter().enumerate().filter(|&(i, _)| i != j) {
+        for &j in moving {
+            for (i, other) in parts.iter().enumerate().filter(|&(i, _)| i != j) {
+                let part = &parts[j];
                 for d in &directions {
-                    let clearing = super::super::clearing::clearing_distance(&part.solid, &part.goal, d, &other.solid, &other.goal, tolerance);
-                    let length = clearing + scene.planner.starting_offset;
-                    let fast = mesh_sweep(&part.solid, &part.goal, d, length, &other.solid, &other.goal, tolerance);
-                    let forwards = reference_points_through(&part.solid, &part.goal, d, length, &other.solid, &other.goal, tolerance);
-                    let backwards = reference_points_through(&other.solid, &other.goal, &-d, length, &part.solid, &part.goal, tolerance);
+                    let length = super::super::clearing::clearing_distance(part, &at, d, other, &at, tolerance) + offset;
+                    let fast = mesh_sweep(part, &at, d, length, other, &at, tolerance);
+                    let forwards = reference_points_through(part, &at, d, length, other, &at, tolerance);
+                    let backwards = reference_points_through(other, &at, &-d, length, part, &at, tolerance);
                     let reference = match (forwards, backwards) {
                         (Some(a), Some(b)) => Some(if a.0 >= b.0 { a } else { b }),
                         (a, b) => a.or(b),
                     };
-                    assert_eq!(fast, reference, "{} along {d:?} against {}", part.name, other.name);
+                    assert_eq!(fast, reference, "part {j} along {d:?} against part {i}");
                     if fast.is_some() {
                         hits += 1;
                     } else {
@@ -389,11 +401,17 @@ mod tests {
 
     #[test]
     fn the_fast_mesh_sweep_matches_the_reference_on_the_plumbers_block() {
-        same_verdicts_as_the_reference("scenes/realcad/plumbers_block.toml", &["bolt_left"], 5);
+        // plumbers_block.toml: base 2, bearing 0, cap 3, bolt_left 1, bolt_right
+        // 4; contact tolerance 1 mm, starting offset 50 mm. The left bolt moves.
+        let parts = real_parts("plumbers_block", &["2", "0", "3", "1", "4"], 0.001);
+        same_verdicts_as_the_reference(&parts, &[3], 0.001, 0.05, 5);
     }
 
     #[test]
     fn the_fast_mesh_sweep_matches_the_reference_on_the_beam() {
-        same_verdicts_as_the_reference("scenes/realcad/beam.toml", &["post_left"], 4);
+        // beam.toml: base 6, post_left 2, post_right 3, bar_left 0, bar_right 1;
+        // contact tolerance 1 mm, starting offset 50 mm. The left post moves.
+        let parts = real_parts("beam", &["6", "2", "3", "0", "1"], 0.001);
+        same_verdicts_as_the_reference(&parts, &[1], 0.001, 0.05, 4);
     }
 }

@@ -40,6 +40,12 @@ pub const FINGER_ARMATURE: f64 = 0.3;
 /// the plumber's block's bearing slid 9 mm along the pads in its transfer,
 /// pushed by such contacts (up to 700 N) on a 0.58 mm slab of its staircase.
 pub const PAD_SUFFIX: &str = "_pad";
+/// The MuJoCo geom group of inner boxes (cpp/pad_contacts.h, `kInnerBoxGroup`):
+/// the pads' face contacts apply to them only. Exact boxes end where the
+/// part's faces end and keep MuJoCo's box-box contacts (the slider of
+/// tests/clearing.rs, pushed at 37 N instead of 2 N with face contacts, has
+/// exact boxes). Group 1 is drawn by MuJoCo's viewer like group 0.
+pub const INNER_BOX_GROUP: i32 = 1;
 /// Finger force limit, N.
 pub const FINGER_FORCE: f64 = 20.0;
 
@@ -239,7 +245,8 @@ fn part_xml(p: &crate::scene::Part, assets: &mut String, body: &mut String) {
                 format!(r#"type="mesh" mesh="{name}""#)
             }
         };
-        let _ = writeln!(body, r#"      <geom name="{name}" {shape} contype="{PART_BIT}" conaffinity="{}" gap="{SLIDING_FIT}" rgba="{rgba}"/>"#, TABLE_BIT | PART_BIT | ROBOT_BIT);
+        let group = if p.solid.decomposition == crate::geometry::Decomposition::InnerBoxes { INNER_BOX_GROUP } else { 0 };
+        let _ = writeln!(body, r#"      <geom name="{name}" {shape} group="{group}" contype="{PART_BIT}" conaffinity="{}" gap="{SLIDING_FIT}" rgba="{rgba}"/>"#, TABLE_BIT | PART_BIT | ROBOT_BIT);
     }
     let _ = writeln!(body, "    </body>");
 }
