@@ -100,11 +100,10 @@ impl Solid {
         let query_mesh = surface.to_parry()?;
         let orthogonal = OrthogonalSolid::from_mesh(&surface, |p| contains(&query_mesh, p))
             .filter(|o| (o.volume() - unit_mass.volume).abs() <= 1e-6 * unit_mass.volume);
-        let (pieces, decomposition) = match orthogonal {
+        let ((pieces, outside), decomposition) = match orthogonal {
             Some(o) => ((box_pieces(&o), None), Decomposition::ExactBoxes),
             None => (inner_pieces(&surface, &query_mesh, cell)?, Decomposition::InnerBoxes),
         };
-        let (pieces, outside) = pieces;
         Ok(Solid { aabb: surface.aabb(), surface, query_mesh, pieces, decomposition, unit_mass, outside })
     }
 
