@@ -115,6 +115,13 @@ fn plumbers_block_orders_respect_the_precedence_of_its_geometry() {
     // A bolt goes down through the cap (n_o = +z).
     let step = |name: &str| &first_order_steps(&result, first)[position(&scene, first, name)];
     assert!((step("bolt_left").direction - Vec3::z()).norm() < 1e-6, "{:?}", step("bolt_left").direction);
+    // The bearing goes down into its seat, not along its axis: the seat's
+    // faces just above the equator are near-contacts the exact sweep passes,
+    // and from above it is worth more (case c) than the slide (case e).
+    let bearing = step("bearing");
+    assert!((bearing.direction - Vec3::z()).norm() < 1e-6, "the bearing's n_o: {:?}", bearing.direction);
+    assert!(bearing.near_contacts > 0, "the seat's faces above the equator are near-contacts");
+    assert_eq!(bearing.case, Some(kumitate::sequence::assemblability::Case::C));
 }
 
 #[test]

@@ -283,8 +283,13 @@ impl Evaluator<'_> {
                 }
             }
         }
-        if chosen.is_none() {
-            chosen = self.near_contact_direction(&normals, &class.candidates, &clear);
+        // A near-contact direction the exact sweep finds free replaces the
+        // normals' choice when it is worth more: the bearing's seat, whose
+        // faces just above the equator leave only the slide along the axis,
+        // goes in from above.
+        let beaten = chosen.map(|(d, case)| self.assemblability_value(&d, &normals, case));
+        if let Some(better) = self.near_contact_direction(&normals, &class.candidates, beaten, &clear) {
+            chosen = Some(better);
         }
         if chosen.is_none() && self.options.repair_directions {
             chosen = repair_directions(&normals).into_iter().find(|d| clear(d).is_none()).map(|d| (d, class.case));
@@ -295,10 +300,7 @@ impl Evaluator<'_> {
             eval.case = Some(case);
             eval.direction = d;
             eval.insertion_distance = self.insertion_distance(j, base, &d);
-            eval.assemblability = match self.options.assemblability {
-                AssemblabilityMode::Paper => case.value(),
-                AssemblabilityMode::Clearance => 1.0 + clearance_angle(&d, &kept).to_degrees(),
-            };
+            eval.assemblability = self.assemblability_value(&d, &normals, case);
             return Ok(());
         }
         if class.case == Case::I || class.candidates.is_empty() {
@@ -357,35 +359,48 @@ impl Evaluator<'_> {
         result
     }
 
+    /// The assemblability of inserting along `d` (removal direction) with
+    /// the paper's `case`, as the assemblability mode values it: the normals
+    /// `d` moves into are near-contacts and do not count.
+    fn assemblability_value(&self, d: &Vec3, normals: &[Vec3], case: Case) -> f64 {
+        match self.options.assemblability {
+            AssemblabilityMode::Paper => case.value(),
+            AssemblabilityMode::Clearance => 1.0 + clearance_angle(d, &constraining(normals, d)).to_degrees(),
+        }
+    }
+
     /// Near-contacts: surfaces within the contact tolerance are not always
-    /// constraints (a bearing seat's faces just above its equator). When every
-    /// direction the normals allow is blocked, the world axes and the axes of
-    /// cylindrical contact patches that move into some normal are swept too; the
-    /// first the exact sweep finds free wins, the normals it moves into are
-    /// near-contacts, and the case is classified again from the normals that
-    /// remain. Directions the normals allow are not tried here: choosing among
-    /// those is the paper's rule (or `--repair-directions`), not a near-contact.
-    fn near_contact_direction(&self, normals: &[Vec3], tried: &[Vec3], clear: &dyn Fn(&Vec3) -> Option<SweepHit>) -> Option<(Vec3, Case)> {
+    /// constraints (a bearing seat's faces just above its equator). The world
+    /// axes and the axes of cylindrical contact patches that move into some
+    /// normal are candidates too: the normals a candidate moves into are
+    /// near-contacts, and its case is classified again from the normals that
+    /// remain. Those worth more than `beaten` (the value of the direction the
+    /// normals allow, if any is free) are swept, best first; the first the
+    /// exact sweep finds free wins. Directions the normals allow are not
+    /// tried here: choosing among those is the paper's rule (or
+    /// `--repair-directions`), not a near-contact.
+    fn near_contact_direction(&self, normals: &[Vec3], tried: &[Vec3], beaten: Option<f64>, clear: &dyn Fn(&Vec3) -> Option<SweepHit>) -> Option<(Vec3, Case)> {
         let mut directions: Vec<Vec3> = Vec::new();
         if let Some(axis) = cylinder_axis(normals) {
             directions.extend([axis, -axis]);
         }
         directions.extend([Vec3::z(), Vec3::x(), -Vec3::x(), Vec3::y(), -Vec3::y(), -Vec3::z()]);
         let mut seen: Vec<Vec3> = tried.to_vec();
+        let mut worth: Vec<(Vec3, Case, f64)> = Vec::new();
         for d in directions {
             if seen.iter().any(|t| t.dot(&d) > 1.0 - 1e-9) || constraining(normals, &d).len() == normals.len() {
                 continue;
             }
             seen.push(d);
-            if clear(&d).is_none() {
-                let kept = constraining(normals, &d);
-                let case = classify(&kept).case;
-                if case != Case::I {
-                    return Some((d, case));
-                }
+            let case = classify(&constraining(normals, &d)).case;
+            let value = self.assemblability_value(&d, normals, case);
+            if case != Case::I && beaten.is_none_or(|b| value > b) {
+                worth.push((d, case, value));
             }
         }
-        None
+        // Stable: equal values keep the order above.
+        worth.sort_by(|a, b| b.2.total_cmp(&a.2));
+        worth.into_iter().find(|(d, _, _)| clear(d).is_none()).map(|(d, case, _)| (d, case))
     }
 
     /// With `whole_stability`: the sub-assembly (S and j) as one rigid body must
