@@ -33,7 +33,7 @@ fn plan_both(name: &str) -> Both {
     let sets = plan_scene(&scene, &Gripper::bundled(), 0, false);
     let seq = sequence::plan(&scene, &ContactGraph::build(&scene), &sets, SequenceOptions::default(), Search::Subsets, None).expect("sequence");
     // The layout `kumitate plan` gives the order.
-    kumitate::pipeline::lay_out_for_the_order(&mut scene, &sets, &seq, true).expect("layout");
+    kumitate::pipeline::lay_out_for_the_order(&mut scene, &sets, &seq, &robot, StepOptions::default().pregrasp_distance, 0).expect("layout");
     let timed = |schedule: ScheduleMode| {
         let motion = plan_steps(&scene, robot.clone(), &sets, &seq, StepOptions { schedule, ..Default::default() }).unwrap_or_else(|e| panic!("{name}: {e}"));
         let (trajectory, spans) = build_trajectory(&robot, &motion);

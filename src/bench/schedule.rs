@@ -29,7 +29,7 @@ pub fn makespans(scenes: &Path, out: &mut Measured) -> Result<()> {
         let sets = grasp::plan_scene(&scene, &Gripper::bundled(), 0, false);
         let seq = sequence::plan(&scene, &ContactGraph::build(&scene), &sets, SequenceOptions::default(), Search::Subsets, None)?;
         // The layout `kumitate plan` gives the order (turned for their grasps, on alternate sides).
-        crate::pipeline::lay_out_for_the_order(&mut scene, &sets, &seq, robot.arms.len() >= 2)?;
+        crate::pipeline::lay_out_for_the_order(&mut scene, &sets, &seq, &robot, StepOptions::default().pregrasp_distance, 0)?;
         let mut timed = Vec::new();
         for schedule in [ScheduleMode::Parallel, ScheduleMode::Sequential] {
             let started = Instant::now();

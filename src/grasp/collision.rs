@@ -91,6 +91,11 @@ pub struct HandShape {
 }
 
 impl HandShape {
+    /// The box around the hand with its TCP at `tcp_world` (world frame).
+    pub fn world_aabb(&self, tcp_world: &Pose) -> Aabb {
+        self.aabb.transform_by(tcp_world)
+    }
+
     /// From hand boxes in the TCP frame.
     pub fn new(boxes: &[HandBox]) -> HandShape {
         let aabb = boxes.iter().map(|b| b.aabb()).reduce(|a, b| a.merged(&b)).unwrap_or_else(|| Aabb::new(Point3::origin(), Point3::origin()));

@@ -3,26 +3,52 @@
 //! the table so that both arms can work at once.
 
 use crate::error::{Error, Result};
+use crate::geometry::Solid;
 use crate::grasp::{self, GraspSet};
 use crate::math::{Pose, Rotation, Vec3};
+use crate::motion::reach::picks_at;
+use crate::motion::steps::rank_grasps;
+use crate::robot::Robot;
 use crate::scene::layout::{self, Side};
 use crate::scene::Scene;
 use crate::sequence::SequenceResult;
 use std::sync::Arc;
+
+/// How many of a part's accessible grasps (those whose hand is free there,
+/// in the step planner's order) the pick test tries at a place on the table
+/// before it gives the place up.
+const PICK_GRASPS_TRIED: usize = 24;
+
+/// What [`lay_out_for_the_order`] did.
+#[derive(Debug, Clone, Default)]
+pub struct Layout {
+    /// The parts turned onto another resting face.
+    pub turned: Vec<String>,
+    /// Parts left where the robot cannot pick them, and why.
+    pub warnings: Vec<String>,
+}
 
 /// The paper's accessible grasps at both poses: a part that waits on the table
 /// in an orientation where none of the grasps accessible at its step of the best
 /// order is free of the table (a post lying down, grasped from the side in the
 /// assembly) is turned onto the resting face that frees the most of them; the
 /// layout is then redone. Parts with a free accessible grasp keep their
-/// orientation. With `two_arms`, waiting parts also alternate between the
+/// orientation. With two arms, waiting parts also alternate between the
 /// robot's left and right in the order of insertion
-/// ([`alternating_sides`]). Returns the names of the parts turned.
-pub fn lay_out_for_the_order(scene: &mut Scene, sets: &[Arc<GraspSet>], result: &SequenceResult, two_arms: bool) -> Result<Vec<String>> {
-    let Some(best) = result.orders.first().filter(|o| o.score > 0.0) else { return Ok(Vec::new()) };
+/// ([`alternating_sides`]). Every waiting part is laid out again where the
+/// robot can pick it ([`picks_at`]: the best [`PICK_GRASPS_TRIED`]
+/// accessible grasps, with the `pregrasp_distance` of the motion planner),
+/// the nearest such place to the assembly first.
+pub fn lay_out_for_the_order(scene: &mut Scene, sets: &[Arc<GraspSet>], result: &SequenceResult, robot: &Robot, pregrasp_distance: f64, seed: u64) -> Result<Layout> {
+    let two_arms = robot.arms.len() >= 2;
+    let Some(best) = result.orders.first().filter(|o| o.score > 0.0) else {
+        return Ok(Layout::default());
+    };
     let table = grasp::Obstacles::new(Some(scene.table.height), &[]);
     let free_grasps = |part: usize, rotation: &Rotation| -> usize {
-        let Some(k) = best.order.iter().position(|&p| p == part) else { return 0 };
+        let Some(k) = best.order.iter().position(|&p| p == part) else {
+            return 0;
+        };
         let solid = &scene.parts[part].solid;
         let lowest = solid.surface.vertices.iter().map(|v| (rotation * v).z).fold(f64::INFINITY, f64::min);
         let pose = Pose::from_parts(Vec3::new(0.0, 0.0, scene.table.height - lowest).into(), *rotation);
@@ -49,12 +75,24 @@ pub fn lay_out_for_the_order(scene: &mut Scene, sets: &[Arc<GraspSet>], result: 
         }
     }
     let sides = if two_arms { alternating_sides(scene, &best.order) } else { vec![None; scene.parts.len()] };
-    let moved = sides.iter().enumerate().any(|(i, s)| s.is_some_and(|s| Some(s) != current_side(scene, i)));
-    if !turned.is_empty() || moved {
-        let path = scene.path.display().to_string();
-        layout::assign_start_poses_on_sides(scene, |i, _| choice[i], |i| sides[i]).map_err(|reason| Error::Infeasible(format!("{path}: {reason}")))?;
-    }
-    Ok(turned)
+    // The grasps each part's step leaves accessible, in the order the step
+    // planner tries them.
+    let pickable: Vec<Vec<usize>> =
+        (0..scene.parts.len()).map(|i| best.order.iter().position(|&p| p == i).map_or_else(Vec::new, |k| rank_grasps(&sets[i], &scene.parts[i].goal, &best.steps[k].accessible))).collect();
+    // What is in the way of each pick: the parts placed before it, at their
+    // goals, and the parts whose start the scene gives.
+    let around: Vec<Vec<(Arc<Solid>, Pose)>> = (0..scene.parts.len())
+        .map(|i| {
+            let before = best.order.iter().take_while(|&&p| p != i).map(|&p| (scene.parts[p].solid.clone(), scene.parts[p].goal));
+            let given = scene.parts.iter().enumerate().filter(|&(k, p)| k != i && !p.start_is_auto && !p.fixed).map(|(_, p)| (p.solid.clone(), p.start));
+            before.chain(given).collect()
+        })
+        .collect();
+    let (base, table) = (scene.robot.base, scene.table);
+    let pick = |i: usize, start: &Pose| picks_at(robot, &base, &table, &around[i], &sets[i], &pickable[i], PICK_GRASPS_TRIED, start, pregrasp_distance, seed);
+    let path = scene.path.display().to_string();
+    let warnings = layout::assign_start_poses_where(scene, &best.order, |i, _| choice[i], |i| sides[i], pick).map_err(|reason| Error::Infeasible(format!("{path}: {reason}")))?;
+    Ok(Layout { turned, warnings })
 }
 
 /// The side of the table part `i` waits on now (`None`: a fixed part).
@@ -73,7 +111,9 @@ fn alternating_sides(scene: &Scene, order: &[usize]) -> Vec<Option<Side>> {
     let mut sides = vec![None; scene.parts.len()];
     let mut next: Option<Side> = None;
     for &i in order {
-        let Some(now) = current_side(scene, i) else { continue };
+        let Some(now) = current_side(scene, i) else {
+            continue;
+        };
         let p = &scene.parts[i];
         let side = if p.start_is_auto { next.unwrap_or(now) } else { now };
         if p.start_is_auto {
@@ -83,4 +123,3 @@ fn alternating_sides(scene: &Scene, order: &[usize]) -> Vec<Option<Side>> {
     }
     sides
 }
-

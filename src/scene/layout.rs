@@ -102,9 +102,29 @@ pub fn assign_start_poses_preferring(scene: &mut Scene, prefer: impl Fn(usize, &
 /// the table: the nearest free place on that side, or anywhere when that side
 /// has none.
 pub fn assign_start_poses_on_sides(scene: &mut Scene, prefer: impl Fn(usize, &[RestingOrientation]) -> Option<usize>, side: impl Fn(usize) -> Option<Side>) -> Result<Vec<String>, String> {
-    let warnings = Vec::new();
+    assign_start_poses_where(scene, &[], prefer, side, |_, _| Some(Vec::new()))
+}
+
+/// [`assign_start_poses_on_sides`], laying the parts out in `order` (part
+/// indices; the others follow in scene order), where
+/// `pick(part index, start pose)` says whether the robot can pick the part
+/// waiting there, and if so which world boxes (the hand coming for it) the
+/// parts laid out after it must keep clear of: the nearest free place it can
+/// is taken (on the wanted side first), and only when there is none the
+/// nearest free place, with a warning. With `order` the order of insertion,
+/// the parts laid out after a part wait on the table when it is picked.
+pub fn assign_start_poses_where(
+    scene: &mut Scene,
+    order: &[usize],
+    prefer: impl Fn(usize, &[RestingOrientation]) -> Option<usize>,
+    side: impl Fn(usize) -> Option<Side>,
+    pick: impl Fn(usize, &Pose) -> Option<Vec<Aabb>>,
+) -> Result<Vec<String>, String> {
+    let mut warnings = Vec::new();
     let footprint = |aabb: &Aabb| [aabb.mins.x, aabb.mins.y, aabb.maxs.x, aabb.maxs.y];
     let mut occupied: Vec<[f64; 4]> = Vec::new();
+    // Where the hands come for the parts laid out so far.
+    let mut reserved: Vec<[f64; 4]> = Vec::new();
     let assembly_box = scene.parts.iter().map(|p| p.solid.world_aabb(&p.goal)).reduce(|a, b| a.merged(&b));
     if let Some(b) = assembly_box {
         occupied.push(footprint(&b));
@@ -123,10 +143,16 @@ pub fn assign_start_poses_on_sides(scene: &mut Scene, prefer: impl Fn(usize, &[R
     let mut candidates: Vec<[f64; 2]> = Vec::new();
     for band in [(reach - 0.10)..=(reach + 0.02), (reach - 0.25)..=(reach + 0.10)] {
         let near = [base.x - band.end(), base.y - band.end(), base.x + band.end(), base.y + band.end()];
-        let more = table_grid(scene, &centre, near)?.into_iter().filter(|c| band.contains(&(c[0] - base.x).hypot(c[1] - base.y)));
+        let more: Vec<[f64; 2]> = table_grid(scene, &centre, near)?.into_iter().filter(|c| band.contains(&(c[0] - base.x).hypot(c[1] - base.y)) && !candidates.contains(c)).collect();
         candidates.extend(more);
     }
-    for (index, part) in scene.parts.iter_mut().enumerate().filter(|(_, p)| p.start_is_auto) {
+    let mut sequence: Vec<usize> = order.iter().copied().filter(|&i| i < scene.parts.len()).collect();
+    sequence.extend((0..scene.parts.len()).filter(|i| !order.contains(i)));
+    for index in sequence {
+        let part = &mut scene.parts[index];
+        if !part.start_is_auto {
+            continue;
+        }
         let com = part.solid.unit_mass.center_of_mass;
         let orientations = resting_orientations(&part.solid.surface.vertices, &com, &part.goal.rotation);
         let assembled = orientations.first().filter(|o| o.rotation.angle_to(&part.goal.rotation) < 1e-6 && o.tipping_angle >= MIN_ASSEMBLED_TIPPING_ANGLE);
@@ -139,20 +165,35 @@ pub fn assign_start_poses_on_sides(scene: &mut Scene, prefer: impl Fn(usize, &[R
         // looser when the rotation is not axis-aligned, and the part would hover.
         let local_box = Aabb::from_points(part.solid.surface.vertices.iter().map(|p| oriented * p));
         let half = [0.5 * (local_box.maxs.x - local_box.mins.x), 0.5 * (local_box.maxs.y - local_box.mins.y)];
-        let fits = |c: &&[f64; 2]| {
-            let fp = [c[0] - half[0], c[1] - half[1], c[0] + half[0], c[1] + half[1]];
+        let footprint_at = |c: &[f64; 2]| [c[0] - half[0], c[1] - half[1], c[0] + half[0], c[1] + half[1]];
+        let fits_table = |c: &&[f64; 2]| {
+            let fp = footprint_at(c);
             scene.table.contains_xy(fp[0], fp[1], 0.0) && scene.table.contains_xy(fp[2], fp[3], 0.0) && occupied.iter().all(|o| separated(&fp, o, LAYOUT_CLEARANCE))
         };
+        // Clear of the hands that pick the parts laid out before (their boxes, no margin).
+        let fits = |c: &&[f64; 2]| fits_table(c) && reserved.iter().all(|o| separated(&footprint_at(c), o, 0.0));
         let wanted = side(index);
         let on_side = |c: &&[f64; 2]| wanted.is_none_or(|w| Side::of(&scene.robot.base, c) == w);
-        let placed = candidates.iter().filter(on_side).find(fits).or_else(|| candidates.iter().find(fits));
-        let Some(c) = placed else {
+        let box_centre = local_box.center();
+        let pose_at = |c: &[f64; 2]| Pose::from_parts(Vec3::new(c[0] - box_centre.x, c[1] - box_centre.y, scene.table.height - local_box.mins.z).into(), rest.rotation);
+        let picked = |c: &[f64; 2]| if fits(&c) { pick(index, &pose_at(c)).map(|hand| (*c, hand)) } else { None };
+        let placed = candidates.iter().filter(on_side).find_map(picked).or_else(|| candidates.iter().filter(|c| !on_side(c)).find_map(picked));
+        let placed = match placed {
+            Some(c) => Some(c),
+            None => {
+                let nearest = candidates.iter().filter(on_side).find(fits).or_else(|| candidates.iter().find(fits)).or_else(|| candidates.iter().find(fits_table));
+                if nearest.is_some() {
+                    warnings.push(format!("part \"{}\": no free place on the table where the robot can pick it and it leaves the earlier picks clear; it waits at the nearest free place", part.name));
+                }
+                nearest.map(|c| (*c, Vec::new()))
+            }
+        };
+        let Some((c, hand)) = placed else {
             return Err(format!("no free place on the table for part \"{}\": give it a start pose", part.name));
         };
-        let box_centre = local_box.center();
-        let translation = Vec3::new(c[0] - box_centre.x, c[1] - box_centre.y, scene.table.height - local_box.mins.z);
-        part.start = Pose::from_parts(translation.into(), rest.rotation);
+        part.start = pose_at(&c);
         occupied.push(footprint(&part.solid.world_aabb(&part.start)));
+        reserved.extend(hand.iter().map(footprint));
     }
     Ok(warnings)
 }

@@ -392,6 +392,12 @@ impl Evaluator<'_> {
                 continue;
             }
             seen.push(d);
+            // Only a surface the part grazes can be a near-contact: one it
+            // moves into head-on, within the tolerance, stops it within the
+            // tolerance. Such directions are not worth a sweep.
+            if normals.iter().any(|n| n.dot(&d) < -MAX_NEAR_CONTACT_SIN) {
+                continue;
+            }
             let case = classify(&constraining(normals, &d)).case;
             let value = self.assemblability_value(&d, normals, case);
             if case != Case::I && beaten.is_none_or(|b| value > b) {
@@ -419,6 +425,13 @@ impl Evaluator<'_> {
             .map(|reason| format!("the sub-assembly as a whole is {reason}"))
     }
 }
+
+/// A direction may move into a contact normal as a near-contact only at a
+/// grazing angle, n . d >= -sin(45 degrees): the plumber's block's bearing
+/// lifted out of its seat moves into the faces of the seat's lips at
+/// -0.51 (31 degrees), the duct's bolts pushed back along their axes into
+/// the flange's faces at -1.
+const MAX_NEAR_CONTACT_SIN: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
 /// The normals that direction `d` does not move into (n . d >= 0, up to
 /// rounding): the constraints a free insertion along `d` really has.
