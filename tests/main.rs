@@ -21,6 +21,7 @@ mod group_collision;
 mod own_robot;
 mod steps;
 mod both_arms;
+mod layout;
 mod simulation;
 mod insertion;
 mod end_to_end;
