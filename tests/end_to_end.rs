@@ -406,11 +406,12 @@ fn the_real_beam_plans_end_to_end_and_verifies_in_simulation() {
 /// an order that respects its precedence (the base first, the bearing into its
 /// seat before the cap over it, the bolts through the cap after it) and every
 /// step verified in MuJoCo with friction grasps within 2 mm and 2 degrees.
-/// Ignored until it holds: the bearing (held across its 80 mm length near its
-/// rim) slides 20 mm or more along the pads during its transfer and is lost
-/// (docs/geometry.md, "What physics makes of them"); run it with `--ignored`.
+/// Ignored until it holds: the bearing (held by its end faces across its
+/// 80 mm length, inserted from above) slips 4.5 mm in the hand and lands
+/// 34-57 mm off its seat, where the fingers touch it (docs/geometry.md, "What
+/// physics makes of them"); run it with `--ignored`.
 #[test]
-#[ignore = "the bearing slides out of the hand during its transfer (docs/geometry.md)"]
+#[ignore = "the bearing slips in the hand and lands off its seat (docs/geometry.md)"]
 fn the_real_plumbers_block_plans_end_to_end_and_verifies_in_simulation() {
     let dir = out_dir("realcad-plumbers-block");
     let out = kumitate(&["plan", "scenes/realcad/plumbers_block.toml", "-o", dir.to_str().unwrap(), "--quiet"]);
