@@ -3,13 +3,13 @@
 //! handover would use when no arm can do both.
 
 use crate::geometry::Solid;
-use parry3d_f64::bounding_volume::Aabb;
 use crate::grasp::{grasp_collision, GraspSet, Obstacles};
 use crate::math::{Pose, Rotation, Vec3};
 use crate::robot::collision::Obstacle;
 use crate::robot::ik::{self, IkOptions};
 use crate::robot::Robot;
 use crate::scene::{Scene, Table};
+use parry3d_f64::bounding_volume::Aabb;
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -53,8 +53,7 @@ pub fn grasp_reach(scene: &Scene, robot: &Robot, grasps: &[Arc<GraspSet>], seed:
                 .map(|(g, hand)| {
                     let reaches = |arm: &crate::robot::Arm, at: &Pose| {
                         let reference = arm.group_values(&robot.model, &robot.home);
-                        grasp_collision(g, hand, at, &table).is_none()
-                            && [g.tcp, g.tcp * flip].iter().any(|tcp| ik::solve(&robot.model, arm, &(base_inv * (at * tcp)), &robot.home, &reference, &opt).is_ok())
+                        grasp_collision(g, hand, at, &table).is_none() && [g.tcp, g.tcp * flip].iter().any(|tcp| ik::solve(&robot.model, arm, &(base_inv * (at * tcp)), &robot.home, &reference, &opt).is_ok())
                     };
                     GraspReach { pick: robot.arms.iter().map(|a| reaches(a, &part.start)).collect(), place: robot.arms.iter().map(|a| reaches(a, &part.goal)).collect() }
                 })

@@ -220,21 +220,12 @@ pub fn plan_steps(scene: &Scene, robot: Arc<Robot>, grasps: &[Arc<GraspSet>], se
 /// [`plan_steps`] without the (part, grasp id) pairs in `excluded` (grasps that
 /// failed in simulation, for example).
 pub fn plan_steps_excluding(scene: &Scene, robot: Arc<Robot>, grasps: &[Arc<GraspSet>], sequence: &SequenceResult, options: StepOptions, excluded: &[(usize, usize)]) -> Result<MotionPlan> {
-    let ompl =
-        Ompl { options: PlanOptions { planner: options.planner, time_limit: options.time_limit, resolution: options.resolution, simplify: true, seed: options.seed + 1, deadline: options.deadline } };
+    let ompl = Ompl { options: PlanOptions { planner: options.planner, time_limit: options.time_limit, resolution: options.resolution, simplify: true, seed: options.seed + 1, deadline: options.deadline } };
     plan_steps_with(scene, robot, grasps, sequence, options, excluded, &ompl)
 }
 
 /// [`plan_steps_excluding`] with any joint planner (OMPL, or a scripted one in tests).
-pub fn plan_steps_with(
-    scene: &Scene,
-    robot: Arc<Robot>,
-    grasps: &[Arc<GraspSet>],
-    sequence: &SequenceResult,
-    mut options: StepOptions,
-    excluded: &[(usize, usize)],
-    planner: &dyn JointPlanner,
-) -> Result<MotionPlan> {
+pub fn plan_steps_with(scene: &Scene, robot: Arc<Robot>, grasps: &[Arc<GraspSet>], sequence: &SequenceResult, mut options: StepOptions, excluded: &[(usize, usize)], planner: &dyn JointPlanner) -> Result<MotionPlan> {
     // One moved part has no other step to overlap: it is planned one arm at a
     // time, with the waist free (the plan records the mode it was planned in).
     if scene.parts.iter().filter(|p| !p.fixed).count() < 2 {
@@ -242,8 +233,10 @@ pub fn plan_steps_with(
     }
     let context = Context { excluded, scene, robot, grasps, options, base: scene.robot.base, planner };
     // Grasps excluded by the caller are reported, not silently dropped.
-    let mut fallbacks: Vec<Fallback> =
-        excluded.iter().map(|&(part, grasp)| Fallback::new(Vec::new(), None, scene.parts.get(part).map(|p| p.name.clone()), None, Some(grasp), StepFailure::FailedInSimulation)).collect();
+    let mut fallbacks: Vec<Fallback> = excluded
+        .iter()
+        .map(|&(part, grasp)| Fallback::new(Vec::new(), None, scene.parts.get(part).map(|p| p.name.clone()), None, Some(grasp), StepFailure::FailedInSimulation))
+        .collect();
     let feasible: Vec<&crate::sequence::OrderResult> = sequence.orders.iter().filter(|o| o.score > 0.0).collect();
     if feasible.is_empty() {
         return Err(Error::Infeasible("the sequence planner found no feasible order".into()));
@@ -317,8 +310,7 @@ fn plan_order(c: &Context, order: &crate::sequence::OrderResult, fallbacks: &mut
                 }
                 tried += 1;
                 let home_all = lock.is_none() || Some(k) == last_moved;
-                let candidate =
-                    Candidate { part, arm, grasp_id, direction: eval.direction, insertion_distance: eval.insertion_distance, placed: &placed, waiting: &waiting, q_now: &q, locked: lock, home_all };
+                let candidate = Candidate { part, arm, grasp_id, direction: eval.direction, insertion_distance: eval.insertion_distance, placed: &placed, waiting: &waiting, q_now: &q, locked: lock, home_all };
                 match plan_step(c, &candidate) {
                     Ok(step) => {
                         planned = Some(step);
@@ -336,16 +328,7 @@ fn plan_order(c: &Context, order: &crate::sequence::OrderResult, fallbacks: &mut
         if planned.is_none() && c.robot.arms.len() == 2 {
             let all: Vec<usize> = (0..c.grasps[part].grasps.len()).filter(|&g| !c.excluded.contains(&(part, g))).collect();
             let (pick_grasps, _) = partition_free_at_start(c, part, &ranked_grasps(c, part, &all), &placed, &waiting);
-            let request = super::handover::Request {
-                part,
-                direction: eval.direction,
-                insertion_distance: eval.insertion_distance,
-                placed: &placed,
-                waiting: &waiting,
-                q_now: &q,
-                pick_grasps: &pick_grasps,
-                place_grasps: &free,
-            };
+            let request = super::handover::Request { part, direction: eval.direction, insertion_distance: eval.insertion_distance, placed: &placed, waiting: &waiting, q_now: &q, pick_grasps: &pick_grasps, place_grasps: &free };
             let (step, failures) = super::handover::plan_handover(c, &request);
             for (giver, grasp, failure) in failures {
                 fallbacks.push(Fallback::new(names(c.scene, &order.order), Some(k), part_name(), Some(giver).filter(|g| !g.is_empty()), grasp, failure));
@@ -421,3 +404,4 @@ pub fn rank_grasps(set: &GraspSet, goal: &Pose, accessible: &[usize]) -> Vec<usi
     let (first, rest): (Vec<usize>, Vec<usize>) = ids.iter().partition(|&&id| seen.insert(set.grasps[id].axis));
     first.into_iter().chain(rest).collect()
 }
+

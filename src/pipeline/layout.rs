@@ -41,14 +41,10 @@ pub struct Layout {
 /// the nearest such place to the assembly first.
 pub fn lay_out_for_the_order(scene: &mut Scene, sets: &[Arc<GraspSet>], result: &SequenceResult, robot: &Robot, pregrasp_distance: f64, seed: u64) -> Result<Layout> {
     let two_arms = robot.arms.len() >= 2;
-    let Some(best) = result.orders.first().filter(|o| o.score > 0.0) else {
-        return Ok(Layout::default());
-    };
+    let Some(best) = result.orders.first().filter(|o| o.score > 0.0) else { return Ok(Layout::default()) };
     let table = grasp::Obstacles::new(Some(scene.table.height), &[]);
     let free_grasps = |part: usize, rotation: &Rotation| -> usize {
-        let Some(k) = best.order.iter().position(|&p| p == part) else {
-            return 0;
-        };
+        let Some(k) = best.order.iter().position(|&p| p == part) else { return 0 };
         let solid = &scene.parts[part].solid;
         let lowest = solid.surface.vertices.iter().map(|v| (rotation * v).z).fold(f64::INFINITY, f64::min);
         let pose = Pose::from_parts(Vec3::new(0.0, 0.0, scene.table.height - lowest).into(), *rotation);
@@ -111,9 +107,7 @@ fn alternating_sides(scene: &Scene, order: &[usize]) -> Vec<Option<Side>> {
     let mut sides = vec![None; scene.parts.len()];
     let mut next: Option<Side> = None;
     for &i in order {
-        let Some(now) = current_side(scene, i) else {
-            continue;
-        };
+        let Some(now) = current_side(scene, i) else { continue };
         let p = &scene.parts[i];
         let side = if p.start_is_auto { next.unwrap_or(now) } else { now };
         if p.start_is_auto {
@@ -123,3 +117,4 @@ fn alternating_sides(scene: &Scene, order: &[usize]) -> Vec<Option<Side>> {
     }
     sides
 }
+

@@ -9,7 +9,7 @@ pub mod stages;
 mod summary;
 
 pub use layout::lay_out_for_the_order;
-pub use simulation::{simulate, ReplayOptions, Replayed};
+pub use simulation::{simulate, Replayed, ReplayOptions};
 pub use stages::SequenceStage;
 
 use crate::error::{Error, Result};
@@ -103,9 +103,8 @@ pub fn plan(scene_path: &Path, out: Option<&Path>, options: &PipelineOptions) ->
     if !laid_out.turned.is_empty() {
         run.say(&format!("layout               {} wait(s) turned so that a grasp the assembly leaves accessible is free on the table", laid_out.turned.join(", ")));
     }
-    for warning in laid_out.warnings {
+    for warning in &laid_out.warnings {
         run.say(&format!("warning: {warning}"));
-        run.scene.warnings.push(warning);
     }
     let executed = run.motion_and_simulation(&sets, &result)?;
     run.write_outputs(scene_path, sequence_report, &executed)
@@ -191,13 +190,8 @@ impl<'a> Run<'a> {
         self.check_time("the sequence search")?;
         let limit = self.options.time_limit;
         let t = Instant::now();
-        let result = stages::sequence(&self.scene, &self.contacts, sets, &self.options.sequence, self.options.seed, Some(&self.robot), limit.deadline()).map_err(|e| {
-            if limit.check("", &[]).is_err() {
-                limit.exceeded("the sequence search", &self.completed)
-            } else {
-                e
-            }
-        })?;
+        let result = stages::sequence(&self.scene, &self.contacts, sets, &self.options.sequence, self.options.seed, Some(&self.robot), limit.deadline())
+            .map_err(|e| if limit.check("", &[]).is_err() { limit.exceeded("the sequence search", &self.completed) } else { e })?;
         self.elapsed.sequence = t.elapsed().as_secs_f64() * 1e3;
         let sequence_report = report::sequence::sequence_report(&self.scene, &result);
         std::fs::create_dir_all(&self.dir).map_err(|e| Error::io(&self.dir, e))?;
@@ -228,13 +222,8 @@ impl<'a> Run<'a> {
             // The run's deadline stops a running OMPL query and the step planner.
             let limit = self.options.time_limit;
             let steps = crate::motion::steps::StepOptions { deadline: limit.deadline(), ..self.options.steps };
-            let planned = crate::motion::steps::plan_steps_excluding(&self.scene, self.robot.clone(), sets, result, steps, &excluded).map_err(|e| {
-                if limit.check("", &[]).is_err() {
-                    limit.exceeded("motion planning", &self.completed)
-                } else {
-                    e
-                }
-            });
+            let planned = crate::motion::steps::plan_steps_excluding(&self.scene, self.robot.clone(), sets, result, steps, &excluded)
+                .map_err(|e| if limit.check("", &[]).is_err() { limit.exceeded("motion planning", &self.completed) } else { e });
             let motion = match (planned, failed.take()) {
                 (Ok(motion), _) => motion,
                 (Err(Error::Infeasible(why)), Some(last)) => {
@@ -251,12 +240,7 @@ impl<'a> Run<'a> {
             let timings = crate::sim::execute::step_timings(&motion, &spans);
             let t = Instant::now();
             // Each attempt renders over the previous one's pictures.
-            let how = simulation::SimulationRun {
-                render_into: self.options.render.then_some(self.dir.as_path()),
-                progress: self.options.verbose,
-                limit: self.options.time_limit,
-                completed: &self.completed,
-            };
+            let how = simulation::SimulationRun { render_into: self.options.render.then_some(self.dir.as_path()), progress: self.options.verbose, limit: self.options.time_limit, completed: &self.completed };
             let simulation = simulation::run(&self.scene, &self.robot, &motion.start, &timings, &trajectory, &how)?;
             self.elapsed.simulation += t.elapsed().as_secs_f64() * 1e3;
             self.say(&summary::simulation_line(self.elapsed.simulation, &simulation));

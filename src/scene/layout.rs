@@ -141,10 +141,15 @@ pub fn assign_start_poses_where(
     let base = scene.robot.base.translation.vector;
     let reach = (centre.x - base.x).hypot(centre.y - base.y);
     let mut candidates: Vec<[f64; 2]> = Vec::new();
-    for band in [(reach - 0.10)..=(reach + 0.02), (reach - 0.25)..=(reach + 0.10)] {
+    let bands = [(reach - 0.10)..=(reach + 0.02), (reach - 0.25)..=(reach + 0.10)];
+    for (k, band) in bands.iter().enumerate() {
         let near = [base.x - band.end(), base.y - band.end(), base.x + band.end(), base.y + band.end()];
-        let more: Vec<[f64; 2]> = table_grid(scene, &centre, near)?.into_iter().filter(|c| band.contains(&(c[0] - base.x).hypot(c[1] - base.y)) && !candidates.contains(c)).collect();
-        candidates.extend(more);
+        // A place in an earlier band is a candidate already.
+        let new = |c: &[f64; 2]| {
+            let r = (c[0] - base.x).hypot(c[1] - base.y);
+            band.contains(&r) && !bands[..k].iter().any(|b| b.contains(&r))
+        };
+        candidates.extend(table_grid(scene, &centre, near)?.into_iter().filter(new));
     }
     let mut sequence: Vec<usize> = order.iter().copied().filter(|&i| i < scene.parts.len()).collect();
     sequence.extend((0..scene.parts.len()).filter(|i| !order.contains(i)));
